@@ -1,0 +1,62 @@
+"""Controller component: the configured law evaluated on state messages; validated runtime changes."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from ..config import WalkerConfig, config_from_mapping
+from ..controllers import ControllerSingularity
+from .messages import Command, GaitFailureEvent, WalkerState
+
+RUNTIME_PARAMETERS = ("law", "phi", "mu", "max_ankle_torque", "max_hip_torque")
+"""Parameters that may change mid-run; they take effect at the next heel strike."""
+
+
+@dataclass(frozen=True)
+class CommandResult:
+    command: Command
+    failure: GaitFailureEvent | None = None
+
+
+class ControllerCore:
+    """Maps each state to torques. Changes of RUNTIME_PARAMETERS are validated at once and applied at
+    the next heel strike (a step is driven by one law, so its metrics stay meaningful)."""
+
+    def __init__(self, config: WalkerConfig) -> None:
+        self.config = config
+        self._pending: WalkerConfig | None = None
+        self._step_index: int | None = None
+        self._bind()
+
+    def _bind(self) -> None:
+        model, law = self.config.build()
+        self.model, self.law, self._fn = model, law, law.bind(model)
+
+    def propose(self, changes: Mapping[str, Any]) -> str | None:
+        """Validate a parameter change; returns None if accepted (scheduled), else the reason."""
+        bad = [k for k in changes if k not in RUNTIME_PARAMETERS]
+        if bad:
+            return f"{', '.join(bad)} cannot change at run time (read-only); restart the node to change it"
+        try:
+            new = config_from_mapping(changes, self._pending or self.config)
+        except (ValueError, TypeError) as exc:
+            return str(exc)
+        self._pending = new
+        return None
+
+    @property
+    def pending(self) -> WalkerConfig | None:
+        return self._pending
+
+    def command(self, state: WalkerState) -> CommandResult:
+        """Torques for ``state``; applies a pending change when a new step has begun."""
+        if self._pending is not None and self._step_index is not None and state.step_index != self._step_index:
+            self.config, self._pending = self._pending, None
+            self._bind()
+        self._step_index = state.step_index
+        try:
+            u = self._fn(*state.state)
+        except ControllerSingularity as exc:
+            failure = GaitFailureEvent(state.t, state.step_index, "singularity", str(exc), state.state)
+            return CommandResult(Command(state.t, (0.0, 0.0)), failure)
+        return CommandResult(Command(state.t, (float(u[0]), float(u[1]))))

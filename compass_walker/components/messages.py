@@ -1,0 +1,67 @@
+"""Plain dataclasses mirroring msg_defs/msg/*.msg (field names and units as there); ``t`` is the
+simulation time stamp (s)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..gait import GaitFailure
+
+Vec4 = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class WalkerState:
+    t: float
+    step_index: int
+    stance_leg: int
+    state: Vec4
+    com: tuple[float, float]
+    com_velocity: tuple[float, float]
+    contact_x: float
+    energy: float
+
+
+@dataclass(frozen=True)
+class HeelStrike:
+    t: float
+    step_index: int
+    previous_stance_leg: int
+    new_stance_leg: int
+    pre_impact_state: Vec4
+    post_impact_state: Vec4
+    contact_x: float
+    energy_lost: float
+
+
+@dataclass(frozen=True)
+class GaitMetrics:
+    t: float
+    step_index: int
+    period: float
+    step_length: float
+    com_advance: float
+    speed: float
+    specific_resistance: float
+    restored_energy: float
+    heel_strike_loss: float
+
+
+@dataclass(frozen=True)
+class GaitFailureEvent:
+    t: float
+    step_index: int
+    kind: str
+    reason: str
+    state: Vec4
+
+    @classmethod
+    def from_failure(cls, f: GaitFailure) -> "GaitFailureEvent":
+        return cls(f.time, f.step_index, f.kind.value, f.reason, f.state)
+
+
+@dataclass(frozen=True)
+class Command:
+    """Torques [ankle u1, hip u2] (N m) computed for the state stamped ``t``."""
+
+    t: float
+    u: tuple[float, float]

@@ -1,0 +1,219 @@
+"""Control laws mapping the state to joint torques u = (ankle u1, hip u2).
+
+Each law is a plain object: ``torque(model, x)`` for analysis and ``bind(model)`` for the
+integrator's hot path, a function (theta1, theta2, dtheta1, dtheta2) -> (u1, u2). The ROS
+controller node uses the same objects.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .models import CompassModel
+
+LAW_NAMES = ("passive", "vpdw", "ctr", "uvpdw", "virtual_ankle")
+PHI_RANGE = (-0.2, 0.2)
+"""Allowed virtual slope angles phi (rad)."""
+
+TorqueFn = Callable[[float, float, float, float], "tuple[float, float]"]
+
+
+class ControllerSingularity(ArithmeticError):
+    """A control law reached its singular point (a denominator at zero); carries the state."""
+
+    def __init__(self, law: str, what: str, state: tuple[float, float, float, float]) -> None:
+        super().__init__(f"{law}: {what} at state {tuple(round(v, 6) for v in state)}")
+        self.law, self.what, self.state = law, what, state
+
+
+def _check_phi(phi: float) -> float:
+    if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not math.isfinite(phi) \
+            or not PHI_RANGE[0] <= phi <= PHI_RANGE[1]:
+        raise ValueError(f"phi must be a finite angle in [{PHI_RANGE[0]}, {PHI_RANGE[1]}] rad (got {phi!r})")
+    return float(phi)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Base class: subclasses implement ``bind``."""
+
+    name = "controller"
+    needs_ankle = False
+    singular_tol = 1e-6  # rad/s: |denominator| below this is the singular point
+
+    def check(self, model: CompassModel) -> None:
+        """Raise ValueError if this law cannot drive ``model``."""
+        if self.needs_ankle and model.free_ankle:
+            raise ValueError(f"law {self.name!r} needs an ankle actuator; model {model.name!r} has a free "
+                             "ankle (use 'uvpdw')")
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        raise NotImplementedError
+
+    def torque(self, model: CompassModel, x: np.ndarray) -> np.ndarray:
+        """Torques for one state or an (N, 4) array of states, shape (..., 2)."""
+        fn = self.bind(model)
+        x = np.asarray(x, dtype=float)
+        flat = x.reshape(-1, 4)
+        out = np.array([fn(*map(float, row)) for row in flat])
+        return out.reshape(x.shape[:-1] + (2,))
+
+
+@dataclass(frozen=True)
+class Passive(Controller):
+    """No actuation: passive dynamic walking (on a slope)."""
+
+    name = "passive"
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        self.check(model)
+        return lambda t1, t2, d1, d2: (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class UniformVirtualGravity(Controller):
+    """VPDW with uniform virtual gravity g tan(phi) along +X: S u = sum_i m_i g tan(phi) J_Xi^T (Eq. 12)."""
+
+    phi: float = 0.01
+    name = "vpdw"
+    needs_ankle = True
+
+    def __post_init__(self) -> None:
+        _check_phi(self.phi)
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        self.check(model)
+        k = model.params.M * model.params.g * math.tan(self.phi)
+        jx = model.jx
+
+        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            j1, j2 = jx(t1, t2)
+            u2 = -k * j2
+            return k * j1 - u2, u2
+        return fn
+
+
+@dataclass(frozen=True)
+class ConstantTorqueRatio(Controller):
+    """CTR formula, u1 = mu u2 and dE/dt = M g tan(phi) dXg (Eq. 16)."""
+
+    phi: float = 0.02
+    mu: float = 8.0
+    name = "ctr"
+    needs_ankle = True
+
+    def __post_init__(self) -> None:
+        _check_phi(self.phi)
+        if isinstance(self.mu, bool) or not isinstance(self.mu, (int, float)) or not math.isfinite(self.mu) \
+                or not 0.0 <= self.mu <= 100.0:
+            raise ValueError(f"mu must be a finite torque ratio in [0, 100] (got {self.mu!r})")
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        self.check(model)
+        k = model.params.M * model.params.g * math.tan(self.phi)
+        mu, xg_dot, tol = self.mu, model.xg_dot, self.singular_tol
+
+        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            den = (mu + 1.0) * d1 - d2
+            if abs(den) < tol:
+                raise ControllerSingularity("ctr", "(mu + 1) dtheta1 - dtheta2 -> 0", (t1, t2, d1, d2))
+            u2 = k * xg_dot(t1, t2, d1, d2) / den
+            return mu * u2, u2
+        return fn
+
+
+@dataclass(frozen=True)
+class UnderactuatedVPDW(Controller):
+    """UVPDW: hip torque only, uH = M g tan(phi) dXg / dthetaH (Eq. 27; Eq. 49 on the linearised model)."""
+
+    phi: float = 0.01
+    name = "uvpdw"
+
+    def __post_init__(self) -> None:
+        _check_phi(self.phi)
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        self.check(model)
+        k = model.params.M * model.params.g * math.tan(self.phi)
+        xg_dot, tol = model.xg_dot, self.singular_tol
+
+        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            dH = d1 - d2
+            if abs(dH) < tol:
+                raise ControllerSingularity("uvpdw", "dthetaH -> 0", (t1, t2, d1, d2))
+            return 0.0, k * xg_dot(t1, t2, d1, d2) / dH
+        return fn
+
+
+@dataclass(frozen=True)
+class VirtualAnkle(Controller):
+    """A hip law plus the virtual ankle torque u1 = -M R g sin(theta1) of the rolling effect (Sec. 5.2, Eq. 34)."""
+
+    hip_law: Controller = UnderactuatedVPDW()
+    name = "virtual_ankle"
+
+    def __post_init__(self) -> None:
+        if self.hip_law.needs_ankle:
+            raise ValueError(f"virtual_ankle wraps a hip-only law (passive or uvpdw), not {self.hip_law.name!r}")
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        inner = self.hip_law.bind(model)
+        k = model.params.M * model.params.R * model.params.g
+
+        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            u1, u2 = inner(t1, t2, d1, d2)
+            return u1 - k * math.sin(t1), u2
+        return fn
+
+
+@dataclass(frozen=True)
+class Saturated(Controller):
+    """Clips another law's torques to |u1| <= max_ankle and |u2| <= max_hip (0 = no limit)."""
+
+    law: Controller = Passive()
+    max_ankle: float = 0.0
+    max_hip: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("max_ankle", "max_hip"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0.0:
+                raise ValueError(f"{name} must be a finite torque >= 0 N m, 0 = no limit (got {v!r})")
+
+    @property
+    def name(self) -> str:  # type: ignore[override]
+        return self.law.name
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        inner = self.law.bind(model)
+        a = self.max_ankle or math.inf
+        h = self.max_hip or math.inf
+
+        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            u1, u2 = inner(t1, t2, d1, d2)
+            return max(-a, min(a, u1)), max(-h, min(h, u2))
+        return fn
+
+
+def make_controller(name: str, model: CompassModel | None = None, *, phi: float = 0.01, mu: float = 8.0,
+                    max_ankle: float = 0.0, max_hip: float = 0.0) -> Controller:
+    """A law by name (one of LAW_NAMES). On the virtual-flat model every hip law gets the virtual
+    ankle torque added (that is what the model is); 'virtual_ankle' is uvpdw plus that torque."""
+    laws: dict[str, Callable[[], Controller]] = {
+        "passive": Passive, "vpdw": lambda: UniformVirtualGravity(phi), "ctr": lambda: ConstantTorqueRatio(phi, mu),
+        "uvpdw": lambda: UnderactuatedVPDW(phi), "virtual_ankle": lambda: VirtualAnkle(UnderactuatedVPDW(phi))}
+    if name not in laws:
+        raise ValueError(f"law must be one of {', '.join(LAW_NAMES)} (got {name!r})")
+    law = laws[name]()
+    if model is not None:
+        if model.name == "virtual-flat" and not isinstance(law, VirtualAnkle):
+            law = VirtualAnkle(law)
+        elif isinstance(law, VirtualAnkle) and model.name != "virtual-flat":
+            raise ValueError(f"law 'virtual_ankle' is for the virtual-flat model (got model {model.name!r})")
+        law.check(model)
+    if max_ankle or max_hip:
+        law = Saturated(law, max_ankle, max_hip)
+    return law

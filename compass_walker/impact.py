@@ -1,0 +1,91 @@
+"""Inelastic heel strike with leg exchange (Sec. 2.1, 5.3; Eq. 39).
+
+The swing foot (a semicircle of radius R; R = 0 for point or flat feet) hits the ground at
+theta1 + theta2 = 0. Across the impact, with no impulse at the leaving foot, two angular momenta
+are conserved: the whole robot's about the new contact point and the former stance leg's about
+the hip. That gives Q+ dtheta+ = Q- dtheta-, and theta+ = (theta2-, theta1-).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .models import CompassModel
+
+
+@dataclass(frozen=True)
+class ImpactResult:
+    """Post-impact state, the velocity map H (dtheta+ = H dtheta-), N of Eq. 39 and the loss."""
+
+    x_plus: tuple[float, float, float, float]
+    H: np.ndarray
+    N: np.ndarray
+    energy_lost: float  # -dE_hs = 1/2 dtheta-^T N dtheta- (J)
+    step_length: float  # new contact point minus old one (m)
+
+
+def _cross(r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return r[0] * v[1] - r[1] * v[0]
+
+
+def angular_momenta(model: CompassModel, q_minus: np.ndarray, v_pre: np.ndarray, v_post: np.ndarray,
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(L_contact, L_leg) before and after impact: the robot's angular momentum about the new
+    contact point and the former stance leg's about the hip, for pre-impact rates ``v_pre`` and
+    post-impact rates ``v_post``; each is (2,) or (2, k) and each result has shape (2, k)."""
+    p, R = model.params, model.impact_radius
+    t1, t2 = float(q_minus[0]), float(q_minus[1])
+    s1, c1, s2, c2 = math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2)
+    a, b, l = p.a, p.b, p.l
+    # positions, pre-impact step frame
+    ps = np.array([R * t1 + (a - R) * s1, R + (a - R) * c1])
+    ph = np.array([R * t1 + (l - R) * s1, R + (l - R) * c1])
+    pw = ph - b * np.array([s2, c2])
+    P = np.array([R * t1 + (l - R) * (s1 - s2), 0.0])
+    v_pre = np.asarray(v_pre, dtype=float).reshape(2, -1)
+    v_post = np.asarray(v_post, dtype=float).reshape(2, -1)
+    ps, ph, pw, P = ps[:, None], ph[:, None], pw[:, None], P[:, None]
+    # pre-impact velocities (old stance rolls on its foot)
+    w1, w2 = v_pre[0], v_pre[1]
+    vh = np.array([(R + (l - R) * c1) * w1, -(l - R) * s1 * w1])
+    vs = np.array([(R + (a - R) * c1) * w1, -(a - R) * s1 * w1])
+    vw = vh - b * w2 * np.array([[c2], [-s2]])
+    L_pre = (p.m * _cross(ps - P, vs) + p.mH * _cross(ph - P, vh) + p.m * _cross(pw - P, vw),
+             p.m * _cross(ps - ph, vs))
+    # post-impact velocities: the former swing leg (angle t2) rolls on the new contact
+    n1, n2 = v_post[0], v_post[1]
+    vh = np.array([(R + (l - R) * c2) * n1, -(l - R) * s2 * n1])
+    vw = np.array([(R + (a - R) * c2) * n1, -(a - R) * s2 * n1])  # new stance mass, at pw
+    vs = vh - b * n2 * np.array([[c1], [-s1]])  # new swing mass, at ps
+    L_post = (p.m * _cross(ps - P, vs) + p.mH * _cross(ph - P, vh) + p.m * _cross(pw - P, vw),
+              p.m * _cross(ps - ph, vs))
+    return np.array(L_pre), np.array(L_post)
+
+
+def impact_matrix(model: CompassModel, q_minus: np.ndarray) -> np.ndarray:
+    """H with dtheta+ = H dtheta- from the two momentum balances (Q+ H = Q-)."""
+    eye = np.eye(2)
+    Q_minus, Q_plus = angular_momenta(model, q_minus, eye, eye)
+    return np.linalg.solve(Q_plus, Q_minus)
+
+
+def dissipation_matrix(model: CompassModel, q_minus: np.ndarray, H: np.ndarray | None = None) -> np.ndarray:
+    """N = M(theta-) - H^T M(theta+) H, so that dE_hs = -1/2 dtheta-^T N dtheta- (Eq. 39)."""
+    q_minus = np.asarray(q_minus, dtype=float)
+    H = impact_matrix(model, q_minus) if H is None else H
+    q_plus = q_minus[::-1]
+    N = model.mass_matrix(q_minus) - H.T @ model.mass_matrix(q_plus) @ H
+    return 0.5 * (N + N.T)
+
+
+def heel_strike(model: CompassModel, x_minus) -> ImpactResult:
+    """Apply the impact and leg exchange to the pre-impact state ``x_minus``."""
+    x = np.asarray(x_minus, dtype=float)
+    H = impact_matrix(model, x[:2])
+    dq = H @ x[2:4]
+    N = dissipation_matrix(model, x[:2], H)
+    loss = 0.5 * float(x[2:4] @ N @ x[2:4])
+    x_plus = (float(x[1]), float(x[0]), float(dq[0]), float(dq[1]))
+    return ImpactResult(x_plus, H, N, loss, model.step_length(float(x[0]), float(x[1])))

@@ -1,0 +1,295 @@
+"""Hybrid simulation: stance phases integrated by the event-located DOP853 stepper, heel strikes
+applied by the impact map (docs/conventions.md for the state and frames)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .controllers import Controller, ControllerSingularity, TorqueFn
+from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
+from .impact import heel_strike
+from .integrator import initial_step, stepper
+from .models import CompassModel
+
+State = tuple[float, float, float, float]
+Recorder = Callable[[float, Sequence[float], tuple[float, float]], None]
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Integrator tolerances and fall guards."""
+
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_step_time: float = 5.0  # s without a heel strike is a failure
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("rtol", 1e-14, 1e-2), ("atol", 1e-16, 1e-2), ("max_step_time", 1e-3, 1e4)):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not lo <= v <= hi:
+                raise ValueError(f"{name} must be in [{lo:g}, {hi:g}] (got {v!r})")
+
+
+def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float]) -> Callable:
+    """Right-hand side (accelerations, |ankle power|, |hip power|) for a law or held torques."""
+    acc = model.accel_fn()
+    if callable(torque):
+        def f(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
+            u1, u2 = torque(t1, t2, d1, d2)
+            a1, a2 = acc(t1, t2, d1, d2, u1, u2)
+            return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+    else:
+        u1, u2 = float(torque[0]), float(torque[1])
+
+        def f(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
+            a1, a2 = acc(t1, t2, d1, d2, u1, u2)
+            return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+    return f
+
+
+class HybridStepper:
+    """The walker's hybrid state advanced in time: stance integration, heel strikes, failures.
+
+    ``x_origin`` is the world X of the current step frame (whose contact point is at R theta1).
+    The simulator component and :func:`simulate` both drive this one class.
+    """
+
+    _step = staticmethod(stepper(2))
+
+    def __init__(self, model: CompassModel, x0: Sequence[float], *, t0: float = 0.0, stance_leg: int = 0,
+                 x_origin: float = 0.0, step_index: int = 0, tolerances: Tolerances = Tolerances()) -> None:
+        x0 = tuple(float(v) for v in x0)
+        if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
+            raise ValueError(f"x0 must be 4 finite numbers [theta1, theta2, dtheta1, dtheta2] (got {x0!r})")
+        if abs(x0[0]) >= math.pi / 2 or abs(x0[1]) >= math.pi / 2:
+            raise ValueError(f"x0 angles must be in (-pi/2, pi/2) rad (got {x0[:2]!r})")
+        self.model, self.tol = model, tolerances
+        self.x: State = x0  # type: ignore[assignment]
+        self.t, self.stance_leg, self.x_origin, self.step_index = float(t0), int(stance_leg), float(x_origin), step_index
+        self.failure: GaitFailure | None = None
+        self._h = 0.0
+        self._begin_step()
+
+    # ---- bookkeeping ---------------------------------------------------------------------------
+    def _begin_step(self) -> None:
+        self._t_step, self._x_step = self.t, self.x
+        self._E_step = float(self.model.energy(np.array(self.x)))
+        self._X_step = self.com_x()
+        self._contact_step = self.contact_x()
+        self._work = [0.0, 0.0]
+
+    def com_x(self, x: Sequence[float] | None = None) -> float:
+        """World X of the CoM."""
+        x = self.x if x is None else x
+        return self.x_origin + float(self.model.com(np.array(x[:2]))[0])
+
+    def contact_x(self, x: Sequence[float] | None = None) -> float:
+        """World X of the stance contact point."""
+        x = self.x if x is None else x
+        return self.x_origin + self.model.R_dyn * float(x[0])
+
+    def energy(self, x: Sequence[float] | None = None) -> float:
+        """Mechanical energy in the world frame (slope potential continuous across steps)."""
+        x = self.x if x is None else x
+        p = self.model.params
+        return float(self.model.energy(np.array(x[:4]))) - p.M * p.g * math.sin(self.model.slope) * self.x_origin
+
+    def _fail(self, kind: FailureKind, t: float, x: Sequence[float], reason: str) -> GaitFailure:
+        self.failure = GaitFailure(kind, float(t), self.step_index, reason, tuple(float(v) for v in x[:4]))
+        return self.failure
+
+    # ---- integration ---------------------------------------------------------------------------
+    def advance(self, t_end: float, torque: TorqueFn | tuple[float, float], *, max_impacts: int | None = None,
+                record: Recorder | None = None, sample_dt: float | None = None) -> list[StepRecord]:
+        """Integrate to ``t_end`` (or until ``max_impacts`` heel strikes) under a law or held torques.
+
+        Returns the steps completed on the way; on a fall sets ``self.failure`` and stops there.
+        """
+        if self.failure is not None:
+            return []
+        model, tol = self.model, self.tol
+        f = _rhs(model, torque)
+        u_at = torque if callable(torque) else (lambda *_: (float(torque[0]), float(torque[1])))
+        done: list[StepRecord] = []
+        y = (*self.x, *self._work)
+        try:
+            k = f(*self.x)
+        except ControllerSingularity as exc:
+            self._fail(FailureKind.SINGULARITY, self.t, self.x, str(exc))
+            return done
+        if record is not None:
+            record(self.t, self.x, u_at(*self.x))
+        h = self._h or initial_step(f, y, k, tol.rtol, tol.atol)
+        t = self.t
+        next_sample = t + sample_dt if sample_dt else math.inf
+        while t < t_end:
+            hh = min(h, t_end - t, next_sample - t)
+            try:
+                y_new, k_new, err = self._step(f, y, k, hh, tol.rtol, tol.atol)
+            except ControllerSingularity as exc:
+                self._fail(FailureKind.SINGULARITY, t, y, str(exc))
+                break
+            if not all(map(math.isfinite, y_new)):
+                if hh < 1e-12:
+                    self._fail(FailureKind.NONFINITE_STATE, t, y, "state became non-finite")
+                    break
+                h = hh * 0.2
+                continue
+            if err > 1.0:
+                h = hh * max(0.2, 0.9 * err ** -0.125)
+                continue
+            e0, e1 = y[0] + y[1], y_new[0] + y_new[1]
+            if e0 < 0.0 <= e1 and y_new[0] > 0.0:  # swing foot reaches the ground ahead: heel strike
+                try:
+                    tau, y_new = self._locate(f, y, k, hh, e0, e1)
+                except ControllerSingularity as exc:
+                    self._fail(FailureKind.SINGULARITY, t, y, str(exc))
+                    break
+                t += tau
+                if record is not None:
+                    record(t, y_new[:4], u_at(*y_new[:4]))
+                done.append(self._impact(t, y_new))
+                if self.failure is not None or (max_impacts is not None and len(done) >= max_impacts):
+                    break
+                y = (*self.x, 0.0, 0.0)
+                try:
+                    k = f(*self.x)
+                except ControllerSingularity as exc:
+                    self._fail(FailureKind.SINGULARITY, t, self.x, str(exc))
+                    break
+                if record is not None:
+                    record(t, self.x, u_at(*self.x))
+                continue
+            if self._check_fall(t, hh, y, y_new):
+                break
+            t += hh
+            if t >= next_sample - 1e-12:
+                next_sample += sample_dt  # type: ignore[operator]
+            y, k = y_new, k_new
+            h = hh * min(10.0, 0.9 * err ** -0.125) if err > 0.0 else hh * 10.0
+            if record is not None:
+                record(t, y[:4], u_at(*y[:4]))
+            if t - self._t_step > tol.max_step_time:
+                self._fail(FailureKind.NO_HEEL_STRIKE, t, y, f"no heel strike within {tol.max_step_time:g} s")
+                break
+        stopped_at_impact = bool(done) and max_impacts is not None and len(done) >= max_impacts
+        if self.failure is None and not stopped_at_impact:
+            self.x, self._work, self.t = tuple(y[:4]), [y[4], y[5]], t  # type: ignore[assignment]
+        self._h = h
+        return done
+
+    def _locate(self, f: Callable, y: tuple, k: tuple, h: float, e0: float, e1: float) -> tuple[float, tuple]:
+        """Time tau in (0, h] and state where theta1 + theta2 = 0 (Newton on re-integrated steps)."""
+        tau = h * (-e0) / (e1 - e0)
+        y_tau = y
+        for _ in range(10):
+            y_tau, _, _ = self._step(f, y, k, tau, 1.0, 1.0)
+            e, de = y_tau[0] + y_tau[1], y_tau[2] + y_tau[3]
+            if de == 0.0:
+                break
+            d = e / de
+            tau -= d
+            if abs(d) < 1e-15 * max(1.0, tau) or abs(e) < 1e-15:
+                break
+        y_tau, _, _ = self._step(f, y, k, tau, 1.0, 1.0)
+        return tau, y_tau
+
+    def _check_fall(self, t: float, h: float, y: tuple, y_new: tuple) -> bool:
+        model = self.model
+        if y_new[2] <= 0.0 < y[2]:
+            s = y[2] / (y[2] - y_new[2])
+            state = [a + s * (b - a) for a, b in zip(y, y_new)]
+            self._fail(FailureKind.FELL_BACKWARD, t + s * h, state,
+                       "the stance leg stopped (dtheta1 = 0) before the heel strike: walker falls back")
+            return True
+        if model.hip_height(y_new[0]) <= 0.0:
+            self._fail(FailureKind.HIP_ON_GROUND, t + h, y_new, "the hip reached the ground")
+            return True
+        return False
+
+    def _impact(self, t: float, y: tuple) -> StepRecord:
+        model, p = self.model, self.model.params
+        x_minus: State = tuple(y[:4])  # type: ignore[assignment]
+        imp = heel_strike(model, x_minus)
+        E_minus = float(model.energy(np.array(x_minus)))
+        dX = self.com_x(x_minus) - self._X_step
+        work = (y[4], y[5])
+        real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
+        rec = StepRecord(
+            index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,
+            x_minus=x_minus, x_plus=imp.x_plus, stance_leg=self.stance_leg, contact_x=self._contact_step,
+            step_length=imp.step_length, com_advance=dX, restored_energy=E_minus - self._E_step,
+            heel_strike_loss=imp.energy_lost, ankle_abs_work=work[0], hip_abs_work=work[1],
+            specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf, N=imp.N)
+        R = model.R_dyn
+        self.x_origin += R * x_minus[0] + imp.step_length - R * x_minus[1]
+        self.x, self.t = imp.x_plus, t
+        self.stance_leg = 1 - self.stance_leg
+        self.step_index += 1
+        self._begin_step()
+        if imp.x_plus[2] <= 0.0:
+            self._fail(FailureKind.FELL_BACKWARD, t, imp.x_plus, "the new stance leg rotates backwards after impact")
+        return rec
+
+
+class _TrajectoryBuffer:
+    """Collects samples as plain lists and converts them to a Trajectory once."""
+
+    def __init__(self, stepper_: HybridStepper) -> None:
+        self.s = stepper_
+        self.rows: list[tuple] = []
+
+    def __call__(self, t: float, x: Sequence[float], u: tuple[float, float]) -> None:
+        s = self.s
+        self.rows.append((t, *x[:4], *u, s.step_index, s.stance_leg, s.x_origin))
+
+    def build(self) -> Trajectory:
+        model = self.s.model
+        p = model.params
+        a = np.array(self.rows, dtype=float).reshape(-1, 10)
+        x, origin = a[:, 1:5], a[:, 9]
+        com = model.com(x[:, :2])
+        com[:, 0] += origin
+        energy = model.energy(x) - p.M * p.g * math.sin(model.slope) * origin
+        return Trajectory(t=a[:, 0], x=x, u=a[:, 5:7], energy=energy, com=com,
+                          contact_x=origin + model.R_dyn * x[:, 0], stance_leg=a[:, 8].astype(int),
+                          step=a[:, 7].astype(int))
+
+
+def simulate(model: CompassModel, controller: Controller, x0: Sequence[float], steps: int, *,
+             control_period: float | None = None, sample_dt: float | None = None, record: bool = True,
+             tolerances: Tolerances = Tolerances()) -> SimulationResult:
+    """Walk ``steps`` steps from the post-impact state ``x0``.
+
+    With ``control_period`` the law is sampled and its torque held (zero-order hold) over each
+    period, as the ROS controller does; otherwise it acts continuously. ``sample_dt`` adds uniform
+    output samples. A fall ends the run with ``result.failure`` set; nothing raises.
+    """
+    if not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
+    if control_period is not None and not 1e-6 <= control_period <= 1.0:
+        raise ValueError(f"control_period must be in [1e-6, 1] s (got {control_period!r})")
+    if sample_dt is not None and not 1e-6 <= sample_dt <= 1.0:
+        raise ValueError(f"sample_dt must be in [1e-6, 1] s (got {sample_dt!r})")
+    law = controller.bind(model)
+    st = HybridStepper(model, x0, tolerances=tolerances)
+    buf = _TrajectoryBuffer(st) if record else None
+    records: list[StepRecord] = []
+    if control_period is None:
+        records = st.advance(math.inf, law, max_impacts=steps, record=buf, sample_dt=sample_dt)
+    else:
+        tick = 0
+        while len(records) < steps and st.failure is None:
+            try:
+                u = law(*st.x)
+            except ControllerSingularity as exc:
+                st._fail(FailureKind.SINGULARITY, st.t, st.x, str(exc))
+                break
+            tick += 1
+            records += st.advance(tick * control_period, u, max_impacts=steps - len(records), record=buf,
+                                  sample_dt=sample_dt)
+    traj = buf.build() if buf is not None else Trajectory(*(np.empty((0,)),) * 8)
+    return SimulationResult(traj, records, st.failure)
