@@ -3,13 +3,30 @@ walk, and the analysis of why they walk (generalised virtual gravity, efficiency
 
 Core physics is numpy/scipy only; ROS 2 adapters live in ``compass_walker.ros``.
 """
-from .controllers import (LAW_NAMES, ConstantTorqueRatio, Controller, ControllerSingularity, Passive, Saturated,
-                          UnderactuatedVPDW, UniformVirtualGravity, VirtualAnkle, make_controller)
+from .controllers import (
+                          LAW_NAMES,
+                          ConstantTorqueRatio,
+                          Controller,
+                          ControllerSingularity,
+                          Passive,
+                          Saturated,
+                          UnderactuatedVPDW,
+                          UniformVirtualGravity,
+                          VirtualAnkle,
+                          make_controller,
+)
 from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
 from .impact import ImpactResult, heel_strike
 from .limit_cycle import LimitCycle, NoGaitFound, PoincareMap, find_limit_cycle
-from .models import (MODEL_NAMES, CompassModel, FlatFeetModel, LinearizedModel, SemicircularFeetModel,
-                     VirtualFlatFeetModel, make_model)
+from .models import (
+                          MODEL_NAMES,
+                          CompassModel,
+                          FlatFeetModel,
+                          LinearizedModel,
+                          SemicircularFeetModel,
+                          VirtualFlatFeetModel,
+                          make_model,
+)
 from .params import WalkerParams
 from .simulation import HybridStepper, Tolerances, simulate
 

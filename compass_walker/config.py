@@ -6,9 +6,10 @@ model, law and initial state.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from .controllers import LAW_NAMES, Controller, make_controller
 from .models import MODEL_NAMES, CompassModel, make_model
@@ -66,7 +67,7 @@ class WalkerConfig:
                               max_ankle=self.max_ankle_torque, max_hip=self.max_hip_torque)
         return model, law
 
-    def with_changes(self, **changes: Any) -> "WalkerConfig":
+    def with_changes(self, **changes: Any) -> WalkerConfig:
         """A validated copy with some fields changed."""
         return replace(self, **changes)
 

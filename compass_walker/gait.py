@@ -72,7 +72,7 @@ class Trajectory:
     stance_leg: np.ndarray
     step: np.ndarray
 
-    def step_slice(self, k: int) -> "Trajectory":
+    def step_slice(self, k: int) -> Trajectory:
         """The samples of step k."""
         idx = np.flatnonzero(self.step == k)
         sl = slice(idx[0], idx[-1] + 1) if idx.size else slice(0, 0)

@@ -9,7 +9,7 @@ quadrature integrands (e.g. absolute actuator powers), integrated with the same 
 """
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
@@ -18,7 +18,7 @@ _NS = _dop.N_STAGES  # 12 stages, FSAL-free; stage 12 gives the derivative at th
 
 def _generate(nq: int) -> Callable:
     """Source of ``step(f, y, k0, h, rtol, atol) -> (y_new, k_new, err)`` for ``2 + 2 + nq`` states."""
-    A, B, C = _dop.A, _dop.B, _dop.C
+    A, B = _dop.A, _dop.B
     E3, E5 = _dop.E3, _dop.E5
     n = 4 + nq
     lines = ["def step(f, y, k0, h, rtol, atol):",

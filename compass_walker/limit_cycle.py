@@ -2,15 +2,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
 from .controllers import Controller
 from .gait import GaitFailure, StepRecord
 from .models import CompassModel
-from .simulation import HybridStepper, Tolerances
+from .simulation import DEFAULT_TOLERANCES, HybridStepper, Tolerances
 
 DEFAULT_GUESSES = ((-0.25, 0.25, 1.1, 0.4), (-0.2, 0.2, 1.0, 0.0), (-0.3, 0.3, 1.3, 1.0))
 """Post-impact states tried in turn; forward simulation from them reaches the paper's (stable) gaits."""
@@ -83,7 +83,7 @@ def _to_section(x: Sequence[float]) -> np.ndarray:
 class PoincareMap:
     """One step of a model under a law, from post-impact to post-impact."""
 
-    def __init__(self, model: CompassModel, controller: Controller, tolerances: Tolerances = Tolerances()) -> None:
+    def __init__(self, model: CompassModel, controller: Controller, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
         self.model, self.law, self.tol = model, controller.bind(model), tolerances
 
     def step(self, x: Sequence[float]) -> StepRecord | GaitFailure:
@@ -150,7 +150,7 @@ def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[n
 
 def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[float] | None = None, *,
                      settle_steps: int = 8, tol: float = 1e-11, max_iter: int = 40,
-                     tolerances: Tolerances = Tolerances()) -> LimitCycle:
+                     tolerances: Tolerances = DEFAULT_TOLERANCES) -> LimitCycle:
     """Fixed point of the Poincare map on the post-impact section (theta2 = -theta1).
 
     ``x0`` is a post-impact guess (default: DEFAULT_GUESSES in turn). ``settle_steps`` forward steps

@@ -8,6 +8,7 @@ cosines, so they evaluate on floats (the integrator's hot path) and on numpy arr
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -66,7 +67,7 @@ class CompassModel:
         cg, sg = p.g * math.cos(self.slope), p.g * math.sin(self.slope)
         A0 = m * (R * R + (a - R) ** 2) + (mH + m) * (R * R + (l - R) ** 2)
         A1 = 2.0 * R * (m * (a - R) + (mH + m) * (l - R))
-        mb, mbR, mbl = m * b, m * b * R, m * b * (l - R)
+        mbR, mbl = m * b * R, m * b * (l - R)
         M22 = m * b * b
         C11 = -0.5 * A1
         G1, G1c, G1s, G2c, G2s = -(K1 - M * R) * cg, -(K1 - M * R) * sg, -M * R * sg, K2 * cg, K2 * sg
@@ -102,9 +103,8 @@ class CompassModel:
 
     def jx(self, t1: float, t2: float) -> tuple[float, float]:
         """Row J_X of the CoM Jacobian (Eqs. 4, 38) on floats: dXg = J_X dtheta."""
-        p, R = self.params, self.R_dyn
-        c1 = math.cos(t1)
-        return R * (1.0 - c1) + self._K1 * c1 / p.M, -self._K2 * math.cos(t2) / p.M
+        jx1, jx2, _, _ = self._jac(0.0, math.cos(t1), 0.0, math.cos(t2))
+        return jx1, jx2
 
     def xg_dot(self, t1: float, t2: float, d1: float, d2: float) -> float:
         """CoM forward velocity used by the VPDW laws (Eq. 38)."""
@@ -137,22 +137,44 @@ class CompassModel:
         q = np.asarray(q, dtype=float)
         return self.bias(np.concatenate([q, np.zeros_like(q)], -1))
 
+    def _com_xz(self, t1, s1, c1, s2, c2):
+        """CoM in the step frame, Eq. 37 (and its Z counterpart), on floats or arrays."""
+        p, R = self.params, self.R_dyn
+        X = R * (t1 - s1) + (self._K1 * s1 - self._K2 * s2) / p.M
+        Z = R + ((self._K1 - p.M * R) * c1 - self._K2 * c2) / p.M
+        return X, Z
+
+    def _jac(self, s1, c1, s2, c2):
+        """Entries (J_X1, J_X2, J_Z1, J_Z2) of the CoM Jacobian, Eqs. 4 and 38."""
+        p, R = self.params, self.R_dyn
+        return (R * (1.0 - c1) + self._K1 * c1 / p.M, -self._K2 * c2 / p.M,
+                -(self._K1 - p.M * R) * s1 / p.M, self._K2 * s2 / p.M)
+
     def com(self, q: np.ndarray) -> np.ndarray:
         """CoM [Xg, Zg] in the step frame (contact at X = R theta1), Eq. 37; shape (..., 2)."""
         s1, c1, s2, c2, _, _ = self._trig(q)
-        p, R = self.params, self.R_dyn
-        t1 = np.asarray(q, dtype=float)[..., 0]
-        X = R * (t1 - s1) + (self._K1 * s1 - self._K2 * s2) / p.M
-        Z = R + ((self._K1 - p.M * R) * c1 - self._K2 * c2) / p.M
-        return np.stack([X, Z], -1)
+        return np.stack(np.broadcast_arrays(*self._com_xz(np.asarray(q, dtype=float)[..., 0], s1, c1, s2, c2)), -1)
 
     def com_jacobian(self, q: np.ndarray) -> np.ndarray:
         """Jg(theta) with d rg = Jg dtheta (Eqs. 4, 38), shape (..., 2, 2)."""
         s1, c1, s2, c2, _, _ = self._trig(q)
-        p, R = self.params, self.R_dyn
-        row_x = np.stack([R * (1.0 - c1) + self._K1 * c1 / p.M, -self._K2 * c2 / p.M], -1)
-        row_z = np.stack([-(self._K1 - p.M * R) * s1 / p.M, self._K2 * s2 / p.M], -1)
-        return np.stack([row_x, row_z], -2)
+        jx1, jx2, jz1, jz2 = np.broadcast_arrays(*self._jac(s1, c1, s2, c2))
+        return np.stack([np.stack([jx1, jx2], -1), np.stack([jz1, jz2], -1)], -2)
+
+    def point(self, x: Sequence[float]) -> tuple[float, float, float, float, float]:
+        """(Xg, Zg, dXg, dZg, E) of one state on floats, step frame (the simulator's per-tick path)."""
+        t1, t2, d1, d2 = (float(v) for v in x[:4])
+        s1, c1, s2, c2 = math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2)
+        X, Z = self._com_xz(t1, s1, c1, s2, c2)
+        jx1, jx2, jz1, jz2 = self._jac(s1, c1, s2, c2)
+        return X, Z, jx1 * d1 + jx2 * d2, jz1 * d1 + jz2 * d2, self._energy_f(t1, t2, d1, d2, X, Z)
+
+    def _energy_f(self, t1: float, t2: float, d1: float, d2: float, X: float, Z: float) -> float:
+        M11, M12, M22, _, _ = self._kernel(math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2),
+                                           math.sin(t1 - t2), math.cos(t1 - t2), 0.0, 0.0)
+        p = self.params
+        kin = 0.5 * (M11 * d1 * d1 + 2.0 * M12 * d1 * d2 + M22 * d2 * d2)
+        return kin + p.M * p.g * (Z * math.cos(self.slope) - X * math.sin(self.slope))
 
     def com_velocity(self, x: np.ndarray) -> np.ndarray:
         """CoM velocity [dXg, dZg], shape (..., 2)."""
@@ -273,6 +295,12 @@ class LinearizedModel(CompassModel):
         """G0 theta (Eq. 41; the linearised C dtheta is zero)."""
         x = np.asarray(x, dtype=float)
         return x[..., :2] * np.diag(self.G0)
+
+    def _energy_f(self, t1: float, t2: float, d1: float, d2: float, X: float, Z: float) -> float:
+        (m11, m12), (_, m22) = self.M0
+        g11, g22 = self._g0
+        kin = 0.5 * (m11 * d1 * d1 + 2.0 * m12 * d1 * d2 + m22 * d2 * d2)
+        return kin + self.params.g * (self._K1 - self._K2) + 0.5 * (g11 * t1 * t1 + g22 * t2 * t2)
 
     def potential(self, q: np.ndarray) -> np.ndarray:
         """Quadratic potential P(0) + 1/2 theta^T G0 theta, whose gradient is G0 theta."""

@@ -41,7 +41,7 @@ class WalkerParams:
         """Total mass M = mH + 2m (kg), Eq. 4."""
         return self.mH + 2.0 * self.m
 
-    def replace(self, **changes: float) -> "WalkerParams":
+    def replace(self, **changes: float) -> WalkerParams:
         """A validated copy with some fields changed."""
         return WalkerParams(**{**asdict(self), **changes})
 

@@ -3,8 +3,8 @@ applied by the impact map (docs/conventions.md for the state and frames)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -31,6 +31,9 @@ class Tolerances:
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not lo <= v <= hi:
                 raise ValueError(f"{name} must be in [{lo:g}, {hi:g}] (got {v!r})")
+
+
+DEFAULT_TOLERANCES = Tolerances()
 
 
 def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float]) -> Callable:
@@ -60,7 +63,7 @@ class HybridStepper:
     _step = staticmethod(stepper(2))
 
     def __init__(self, model: CompassModel, x0: Sequence[float], *, t0: float = 0.0, stance_leg: int = 0,
-                 x_origin: float = 0.0, step_index: int = 0, tolerances: Tolerances = Tolerances()) -> None:
+                 x_origin: float = 0.0, step_index: int = 0, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
         x0 = tuple(float(v) for v in x0)
         if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
             raise ValueError(f"x0 must be 4 finite numbers [theta1, theta2, dtheta1, dtheta2] (got {x0!r})")
@@ -76,7 +79,7 @@ class HybridStepper:
     # ---- bookkeeping ---------------------------------------------------------------------------
     def _begin_step(self) -> None:
         self._t_step, self._x_step = self.t, self.x
-        self._E_step = float(self.model.energy(np.array(self.x)))
+        self._E_step = self.model.point(self.x)[4]
         self._X_step = self.com_x()
         self._contact_step = self.contact_x()
         self._work = [0.0, 0.0]
@@ -84,7 +87,7 @@ class HybridStepper:
     def com_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the CoM."""
         x = self.x if x is None else x
-        return self.x_origin + float(self.model.com(np.array(x[:2]))[0])
+        return self.x_origin + self.model.point(x)[0]
 
     def contact_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the stance contact point."""
@@ -95,7 +98,7 @@ class HybridStepper:
         """Mechanical energy in the world frame (slope potential continuous across steps)."""
         x = self.x if x is None else x
         p = self.model.params
-        return float(self.model.energy(np.array(x[:4]))) - p.M * p.g * math.sin(self.model.slope) * self.x_origin
+        return self.model.point(x)[4] - p.M * p.g * math.sin(self.model.slope) * self.x_origin
 
     def _fail(self, kind: FailureKind, t: float, x: Sequence[float], reason: str) -> GaitFailure:
         self.failure = GaitFailure(kind, float(t), self.step_index, reason, tuple(float(v) for v in x[:4]))
@@ -214,7 +217,7 @@ class HybridStepper:
         model, p = self.model, self.model.params
         x_minus: State = tuple(y[:4])  # type: ignore[assignment]
         imp = heel_strike(model, x_minus)
-        E_minus = float(model.energy(np.array(x_minus)))
+        E_minus = model.point(x_minus)[4]
         dX = self.com_x(x_minus) - self._X_step
         work = (y[4], y[5])
         real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
@@ -261,7 +264,7 @@ class _TrajectoryBuffer:
 
 def simulate(model: CompassModel, controller: Controller, x0: Sequence[float], steps: int, *,
              control_period: float | None = None, sample_dt: float | None = None, record: bool = True,
-             tolerances: Tolerances = Tolerances()) -> SimulationResult:
+             tolerances: Tolerances = DEFAULT_TOLERANCES) -> SimulationResult:
     """Walk ``steps`` steps from the post-impact state ``x0``.
 
     With ``control_period`` the law is sampled and its torque held (zero-order hold) over each

@@ -1,8 +1,9 @@
 """Controller component: the configured law evaluated on state messages; validated runtime changes."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 from ..config import WalkerConfig, config_from_mapping
 from ..controllers import ControllerSingularity

@@ -55,7 +55,7 @@ class GaitFailureEvent:
     state: Vec4
 
     @classmethod
-    def from_failure(cls, f: GaitFailure) -> "GaitFailureEvent":
+    def from_failure(cls, f: GaitFailure) -> GaitFailureEvent:
         return cls(f.time, f.step_index, f.kind.value, f.reason, f.state)
 
 

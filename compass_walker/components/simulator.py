@@ -2,10 +2,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
-
-import numpy as np
 
 from ..config import WalkerConfig
 from ..limit_cycle import DEFAULT_GUESSES, NoGaitFound, find_limit_cycle
@@ -70,13 +68,11 @@ class SimulatorCore:
         return self.stepper.failure is not None
 
     def state(self) -> WalkerState:
-        """The current state as a message."""
+        """The current state as a message (world frame)."""
         st = self.stepper
-        x = np.array(st.x)
-        com = self.model.com(x[:2])
-        vel = self.model.com_velocity(x)
-        return WalkerState(self.t, st.step_index, st.stance_leg, st.x, (st.x_origin + float(com[0]), float(com[1])),
-                           (float(vel[0]), float(vel[1])), st.contact_x(), st.energy())
+        X, Z, vX, vZ, _ = self.model.point(st.x)
+        return WalkerState(self.t, st.step_index, st.stance_leg, st.x, (st.x_origin + X, Z), (vX, vZ),
+                           st.contact_x(), st.energy())
 
     def tick(self, command: Command) -> TickResult:
         """Advance one control period holding ``command.u``; the command must be for the current tick."""

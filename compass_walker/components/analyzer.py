@@ -1,0 +1,123 @@
+"""Analyzer component: per-step gait metrics recomputed from the raw state, torque and heel-strike
+streams (Eqs. 28-31, 39), tolerant of messages arriving out of order across topics."""
+from __future__ import annotations
+
+import bisect
+import math
+from itertools import pairwise
+from dataclasses import dataclass
+
+from ..config import WalkerConfig
+from .messages import Command, GaitMetrics, HeelStrike, WalkerState
+
+
+@dataclass
+class _StepStart:
+    index: int
+    t: float
+    x: tuple[float, float, float, float]
+    com_x: float
+
+
+class AnalyzerCore:
+    """Streams in (any order within a few ticks), metrics out.
+
+    Actuator work over a step is the trapezoid rule on |power| at the sample instants, each
+    control period using its held torque (and the pre/post-impact states at the impact instant),
+    so the specific resistance carries an O(dt^2) sampling error per period; period, step length,
+    CoM advance, restored energy and heel-strike loss come exactly from the impact events.
+    """
+
+    def __init__(self, config: WalkerConfig) -> None:
+        self.config = config
+        self.model, _ = config.build()
+        self._state_t: list[float] = []
+        self._states: dict[float, WalkerState] = {}
+        self._cmd_t: list[float] = []
+        self._cmds: dict[float, tuple[float, float]] = {}
+        self._strikes: dict[int, HeelStrike] = {}
+        self._start: _StepStart | None = None
+        self.metrics: list[GaitMetrics] = []
+
+    # ---- input ---------------------------------------------------------------------------------
+    def on_state(self, s: WalkerState) -> list[GaitMetrics]:
+        if s.t not in self._states:
+            bisect.insort(self._state_t, s.t)
+        self._states[s.t] = s
+        if self._start is None:
+            self._start = _StepStart(s.step_index, s.t, s.state, s.com[0])
+        return self._finalize()
+
+    def on_command(self, c: Command) -> list[GaitMetrics]:
+        if c.t not in self._cmds:
+            bisect.insort(self._cmd_t, c.t)
+        self._cmds[c.t] = (float(c.u[0]), float(c.u[1]))
+        return self._finalize()
+
+    def on_heel_strike(self, h: HeelStrike) -> list[GaitMetrics]:
+        self._strikes[h.step_index] = h
+        return self._finalize()
+
+    # ---- metrics -------------------------------------------------------------------------------
+    def _held(self, t: float) -> tuple[float, float] | None:
+        """The torque held at time t: the command with the largest stamp <= t."""
+        i = bisect.bisect_right(self._cmd_t, t + 1e-12)
+        return self._cmds[self._cmd_t[i - 1]] if i else None
+
+    def _powers(self, x: tuple, u: tuple[float, float]) -> tuple[float, float]:
+        return abs(x[2] * u[0]), abs((x[2] - x[3]) * u[1])
+
+    def _ready(self, h: HeelStrike) -> bool:
+        """All samples of the step are in: a state at or after the impact, and the held torque of
+        the period containing it."""
+        if not self._state_t or self._state_t[-1] < h.t - 1e-12:
+            return False
+        i = bisect.bisect_left(self._state_t, h.t - 1e-12)
+        last_before = self._state_t[i - 1] if i else self._start.t  # type: ignore[union-attr]
+        return last_before in self._cmds or self._state_t[-1] > h.t + 10 * self.config.control_period
+
+    def _finalize(self) -> list[GaitMetrics]:
+        out = []
+        while self._start is not None and self._start.index in self._strikes \
+                and self._ready(self._strikes[self._start.index]):
+            out.append(self._close_step(self._strikes.pop(self._start.index)))
+        return out
+
+    def _close_step(self, h: HeelStrike) -> GaitMetrics:
+        model, p = self.model, self.model.params
+        st = self._start
+        assert st is not None
+        lo = bisect.bisect_right(self._state_t, st.t + 1e-12)
+        hi = bisect.bisect_left(self._state_t, h.t - 1e-12)
+        points = [(st.t, st.x)] + [(t, self._states[t].state) for t in self._state_t[lo:hi]] + \
+                 [(h.t, h.pre_impact_state)]
+        work = [0.0, 0.0]
+        for (ta, xa), (tb, xb) in pairwise(points):
+            u = self._held(ta)
+            if u is None or tb <= ta:
+                continue
+            pa, pb = self._powers(xa, u), self._powers(xb, u)
+            work[0] += 0.5 * (pa[0] + pb[0]) * (tb - ta)
+            work[1] += 0.5 * (pa[1] + pb[1]) * (tb - ta)
+        origin = h.contact_x - model.R_dyn * h.post_impact_state[0]
+        com_x = origin + model.point(h.post_impact_state)[0]
+        dX = com_x - st.com_x
+        period = h.t - st.t
+        real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
+        restored = model.point(h.pre_impact_state)[4] - model.point(st.x)[4]
+        m = GaitMetrics(t=h.t, step_index=h.step_index, period=period,
+                        step_length=model.step_length(h.pre_impact_state[0], h.pre_impact_state[1]),
+                        com_advance=dX, speed=dX / period if period > 0 else math.nan,
+                        specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf,
+                        restored_energy=restored, heel_strike_loss=h.energy_lost)
+        # drop consumed samples, keep the tick containing the impact for the next step's first period
+        keep_from = self._state_t[hi - 1] if hi else st.t
+        for t in [t for t in self._state_t if t < keep_from]:
+            del self._states[t]
+        self._state_t = [t for t in self._state_t if t >= keep_from]
+        cmd_keep = [t for t in self._cmd_t if t >= keep_from]
+        self._cmds = {t: self._cmds[t] for t in cmd_keep}
+        self._cmd_t = cmd_keep
+        self._start = _StepStart(h.step_index + 1, h.t, h.post_impact_state, com_x)
+        self.metrics.append(m)
+        return m
