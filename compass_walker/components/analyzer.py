@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import bisect
 import math
-from itertools import pairwise
 from dataclasses import dataclass
+from itertools import pairwise
 
 from ..config import WalkerConfig
 from .messages import Command, GaitMetrics, HeelStrike, WalkerState
