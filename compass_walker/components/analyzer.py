@@ -8,7 +8,10 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 from ..config import WalkerConfig
-from .messages import Command, GaitMetrics, HeelStrike, WalkerState
+from ..virtual_gravity import virtual_gravity_sample
+from .messages import Command, GaitMetrics, HeelStrike, VirtualGravity, WalkerState
+
+Output = GaitMetrics | VirtualGravity
 
 
 @dataclass
@@ -20,7 +23,10 @@ class _StepStart:
 
 
 class AnalyzerCore:
-    """Streams in (any order within a few ticks), metrics out.
+    """Streams in (any order within a few ticks), virtual gravity and per-step metrics out.
+
+    A virtual-gravity sample (Eqs. 5-7, 19-24) is emitted for each stamp once both its state and
+    its torque command are in.
 
     Actuator work over a step is the trapezoid rule on |power| at the sample instants, each
     control period using its held torque (and the pre/post-impact states at the impact instant),
@@ -40,19 +46,27 @@ class AnalyzerCore:
         self.metrics: list[GaitMetrics] = []
 
     # ---- input ---------------------------------------------------------------------------------
-    def on_state(self, s: WalkerState) -> list[GaitMetrics]:
-        if s.t not in self._states:
+    def on_state(self, s: WalkerState) -> list[Output]:
+        new = s.t not in self._states
+        if new:
             bisect.insort(self._state_t, s.t)
         self._states[s.t] = s
         if self._start is None:
             self._start = _StepStart(s.step_index, s.t, s.state, s.com[0])
-        return self._finalize()
+        out: list[Output] = []
+        if new and s.t in self._cmds:
+            out.append(VirtualGravity(s.t, virtual_gravity_sample(self.model, s.state, self._cmds[s.t])))
+        return out + self._finalize()
 
-    def on_command(self, c: Command) -> list[GaitMetrics]:
-        if c.t not in self._cmds:
+    def on_command(self, c: Command) -> list[Output]:
+        new = c.t not in self._cmds
+        if new:
             bisect.insort(self._cmd_t, c.t)
         self._cmds[c.t] = (float(c.u[0]), float(c.u[1]))
-        return self._finalize()
+        out: list[Output] = []
+        if new and c.t in self._states:
+            out.append(VirtualGravity(c.t, virtual_gravity_sample(self.model, self._states[c.t].state, self._cmds[c.t])))
+        return out + self._finalize()
 
     def on_heel_strike(self, h: HeelStrike) -> list[GaitMetrics]:
         self._strikes[h.step_index] = h

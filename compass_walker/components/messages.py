@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..gait import GaitFailure
+from ..virtual_gravity import VirtualGravitySample
 
 Vec4 = tuple[float, float, float, float]
 
@@ -65,3 +66,23 @@ class Command:
 
     t: float
     u: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class VirtualGravity:
+    """One generalised-virtual-gravity sample (VirtualGravity.msg) for the state and torque at ``t``."""
+
+    t: float
+    sample: VirtualGravitySample
+
+
+@dataclass(frozen=True)
+class JointStates:
+    """sensor_msgs/JointState of the physical joints (see joint_states.py); efforts are the torques
+    held over the control period that ended at ``t``."""
+
+    t: float
+    name: tuple[str, ...]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]

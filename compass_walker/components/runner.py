@@ -7,10 +7,10 @@ from collections.abc import Callable, Sequence
 from ..config import WalkerConfig
 from .analyzer import AnalyzerCore
 from .controller import ControllerCore
-from .messages import Command, GaitFailureEvent, GaitMetrics, HeelStrike, WalkerState
+from .messages import Command, GaitFailureEvent, GaitMetrics, HeelStrike, JointStates, VirtualGravity, WalkerState
 from .simulator import SimulatorCore
 
-Message = WalkerState | Command | HeelStrike | GaitMetrics | GaitFailureEvent
+Message = WalkerState | JointStates | Command | HeelStrike | GaitMetrics | GaitFailureEvent | VirtualGravity
 Sink = Callable[[Message], None]
 
 
@@ -29,6 +29,7 @@ def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
     failure = None
     while len(metrics) < steps:
         emit(state)
+        emit(sim.joint_states())
         metrics += _emit_all(emit, ana.on_state(state))
         result = ctl.command(state)
         emit(result.command)
@@ -45,15 +46,18 @@ def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
         if tick.failure is not None:
             failure = tick.failure
             emit(state)
+            emit(sim.joint_states())
             emit(failure)
             break
     if failure is None:  # the state after the last impact completes the last step's samples
         emit(state)
+        emit(sim.joint_states())
         metrics += _emit_all(emit, ana.on_state(state))
     return metrics, failure
 
 
-def _emit_all(emit: Sink, items: list) -> list:
+def _emit_all(emit: Sink, items: list) -> list[GaitMetrics]:
+    """Send the analyzer's outputs on; return its gait metrics."""
     for item in items:
         emit(item)
-    return items
+    return [m for m in items if isinstance(m, GaitMetrics)]

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 from ..config import WalkerConfig
 from ..limit_cycle import DEFAULT_GUESSES, NoGaitFound, find_limit_cycle
 from ..simulation import HybridStepper
-from .messages import Command, GaitFailureEvent, HeelStrike, WalkerState
+from .joint_states import JOINT_NAMES, joint_state
+from .messages import Command, GaitFailureEvent, HeelStrike, JointStates, WalkerState
 
 
 @dataclass
@@ -56,6 +57,7 @@ class SimulatorCore:
     def reset(self, x0: Sequence[float] | None = None) -> WalkerState:
         """Start over at t = 0 from ``x0`` (default: :func:`initial_state`)."""
         self.tick_index = 0
+        self.held: tuple[float, float] = (0.0, 0.0)
         self.stepper = HybridStepper(self.model, x0 if x0 is not None else initial_state(self.config))
         return self.state()
 
@@ -74,6 +76,12 @@ class SimulatorCore:
         return WalkerState(self.t, st.step_index, st.stance_leg, st.x, (st.x_origin + X, Z), (vX, vZ),
                            st.contact_x(), st.energy())
 
+    def joint_states(self) -> JointStates:
+        """The physical joints now, with the torques held over the last period."""
+        st = self.stepper
+        pos, vel, eff = joint_state(st.x, st.stance_leg, self.held)
+        return JointStates(self.t, JOINT_NAMES, tuple(pos), tuple(vel), tuple(eff))
+
     def tick(self, command: Command) -> TickResult:
         """Advance one control period holding ``command.u``; the command must be for the current tick."""
         u = validate_command(command.u)
@@ -82,6 +90,7 @@ class SimulatorCore:
         if self.failed:
             return TickResult(self.state(), failure=GaitFailureEvent.from_failure(self.stepper.failure))
         st = self.stepper
+        self.held = u
         strikes = []
         for rec in st.advance((self.tick_index + 1) * self.dt, u):
             strikes.append(HeelStrike(rec.t_start + rec.period, rec.index, rec.stance_leg, 1 - rec.stance_leg,
