@@ -30,10 +30,10 @@ def _best_of(fn, repeat: int, number: int) -> float:
     return statistics.median(rounds)
 
 
-def ours(rtol: float = 1e-10) -> dict:
+def ours() -> dict:
     model = cw.make_model("flat", cw.WalkerParams(), slope=SLOPE)
     law = cw.make_controller("passive")
-    tol = cw.Tolerances(rtol=rtol, atol=rtol * 1e-2)
+    tol = cw.Tolerances()  # the library default
     ref = cw.find_limit_cycle(model, law, tolerances=cw.Tolerances(rtol=1e-13, atol=1e-15))
     P = PoincareMap(model, law, tol)
     z = _to_section(ref.fixed_point)
@@ -47,7 +47,7 @@ def ours(rtol: float = 1e-10) -> dict:
 def main() -> int:
     print(f"compass_walker {cw.__version__}, numpy {np.__version__}, Python {sys.version.split()[0]}")
     row = ours()
-    print(f"ours  DOP853 rtol 1e-10: {row['map'] * 1e3:7.3f} ms per step (Poincare map), "
+    print(f"ours  DOP853 rtol {cw.Tolerances().rtol:g}: {row['map'] * 1e3:7.3f} ms per step (Poincare map), "
           f"limit-cycle search {row['search'] * 1e3:6.1f} ms, fixed-point error {row['error']:.1e}")
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     try:

@@ -77,8 +77,15 @@ def stepper(nq: int) -> Callable:
 
 
 def initial_step(f: RHS, y: Sequence[float], k0: Sequence[float], rtol: float, atol: float) -> float:
-    """A first step size from the local scale of the solution (Hairer et al., II.4)."""
-    d0 = max(abs(v) / (atol + rtol * abs(v)) for v in y[:4])
-    d1 = max(abs(v) / (atol + rtol * abs(w)) for v, w in zip((y[2], y[3], k0[0], k0[1]), y[:4]))
+    """First step size from the local scale of the solution and of its derivative (Hairer,
+    Norsett & Wanner, Solving ODEs I, Sec. II.4), for the order-8 method."""
+    dy = (y[2], y[3], k0[0], k0[1])
+    sc = [atol + rtol * abs(v) for v in y[:4]]
+    d0 = max(abs(v) / s for v, s in zip(y[:4], sc))
+    d1 = max(abs(v) / s for v, s in zip(dy, sc))
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    return min(h0 * 100.0, 0.05)
+    y1 = [a + h0 * b for a, b in zip(y[:4], dy)]
+    k1 = f(*y1)
+    d2 = max(abs(a - b) / s for a, b, s in zip((y1[2], y1[3], k1[0], k1[1]), dy, sc)) / h0
+    h1 = max(1e-6, h0 * 1e-3) if max(d1, d2) <= 1e-15 else (0.01 / max(d1, d2)) ** (1.0 / 9.0)
+    return min(100.0 * h0, h1)

@@ -86,15 +86,15 @@ class PoincareMap:
     def __init__(self, model: CompassModel, controller: Controller, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
         self.model, self.law, self.tol = model, controller.bind(model), tolerances
 
-    def step(self, x: Sequence[float]) -> StepRecord | GaitFailure:
+    def step(self, x: Sequence[float], quadrature: bool = True) -> StepRecord | GaitFailure:
         """The step walked from post-impact state ``x``, or the failure that stopped it."""
-        st = HybridStepper(self.model, x, tolerances=self.tol)
+        st = HybridStepper(self.model, x, tolerances=self.tol, quadrature=quadrature)
         done = st.advance(math.inf, self.law, max_impacts=1)
         return done[0] if done else st.failure  # type: ignore[return-value]
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
         """The map on section coordinates (theta1, dtheta1, dtheta2); raises NoGaitFound on a fall."""
-        out = self.step(_to_state(z))
+        out = self.step(_to_state(z), quadrature=False)
         if isinstance(out, GaitFailure):
             raise NoGaitFound(f"the walker fails within the step from {_to_state(z)}: {out}", out)
         return _to_section(out.x_plus)
@@ -158,6 +158,13 @@ def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[f
     pair. For an unstable gait pass a close ``x0`` with ``settle_steps=0``. Raises NoGaitFound
     with a reason when there is no gait nearby.
     """
+    if x0 is not None:
+        try:
+            x0 = tuple(float(v) for v in x0)
+        except (TypeError, ValueError):
+            x0 = ()
+        if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
+            raise ValueError("x0 must be None or 4 finite numbers [theta1, theta2, dtheta1, dtheta2]")
     P = PoincareMap(model, controller, tolerances)
     errors = []
     for guess in ([x0] if x0 is not None else DEFAULT_GUESSES):

@@ -93,8 +93,8 @@ class CompassModel:
         terms, sin, cos = self._kernel, math.sin, math.cos
 
         def accel(t1, t2, d1, d2, u1, u2):
-            tH = t1 - t2
-            M11, M12, M22, h1, h2 = terms(sin(t1), cos(t1), sin(t2), cos(t2), sin(tH), cos(tH), d1, d2)
+            s1, c1, s2, c2 = sin(t1), cos(t1), sin(t2), cos(t2)
+            M11, M12, M22, h1, h2 = terms(s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2, d1, d2)
             r1 = u1 + u2 - h1
             r2 = -u2 - h2
             det = M11 * M22 - M12 * M12

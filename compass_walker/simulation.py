@@ -22,8 +22,8 @@ Recorder = Callable[[float, Sequence[float], tuple[float, float]], None]
 class Tolerances:
     """Integrator tolerances and fall guards."""
 
-    rtol: float = 1e-10
-    atol: float = 1e-12
+    rtol: float = 1e-9
+    atol: float = 1e-11
     max_step_time: float = 5.0  # s without a heel strike is a failure
 
     def __post_init__(self) -> None:
@@ -36,44 +36,57 @@ class Tolerances:
 DEFAULT_TOLERANCES = Tolerances()
 
 
-def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float]) -> Callable:
-    """Right-hand side (accelerations, |ankle power|, |hip power|) for a law or held torques."""
+def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature: bool) -> Callable:
+    """Right-hand side: accelerations, then (with ``quadrature``) |ankle power| and |hip power|,
+    for a law or for held torques."""
     acc = model.accel_fn()
     if callable(torque):
-        def f(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
+        if not quadrature:
+            def f(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+                return acc(t1, t2, d1, d2, *torque(t1, t2, d1, d2))
+            return f
+
+        def fq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
             u1, u2 = torque(t1, t2, d1, d2)
             a1, a2 = acc(t1, t2, d1, d2, u1, u2)
             return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
-    else:
-        u1, u2 = float(torque[0]), float(torque[1])
+        return fq
+    u1, u2 = float(torque[0]), float(torque[1])
+    if not quadrature:
+        def g(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            return acc(t1, t2, d1, d2, u1, u2)
+        return g
 
-        def f(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
-            a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-            return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
-    return f
+    def gq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
+        a1, a2 = acc(t1, t2, d1, d2, u1, u2)
+        return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+    return gq
 
 
 class HybridStepper:
     """The walker's hybrid state advanced in time: stance integration, heel strikes, failures.
 
     ``x_origin`` is the world X of the current step frame (whose contact point is at R theta1).
-    The simulator component and :func:`simulate` both drive this one class.
+    The simulator component and :func:`simulate` both drive this one class. Without
+    ``quadrature`` the actuator work integrals (and so the specific resistance) are not computed,
+    which makes a Poincare-map evaluation cheaper.
     """
 
-    _step = staticmethod(stepper(2))
-
     def __init__(self, model: CompassModel, x0: Sequence[float], *, t0: float = 0.0, stance_leg: int = 0,
-                 x_origin: float = 0.0, step_index: int = 0, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
+                 x_origin: float = 0.0, step_index: int = 0, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                 quadrature: bool = True) -> None:
         x0 = tuple(float(v) for v in x0)
         if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
             raise ValueError(f"x0 must be 4 finite numbers [theta1, theta2, dtheta1, dtheta2] (got {x0!r})")
         if abs(x0[0]) >= math.pi / 2 or abs(x0[1]) >= math.pi / 2:
             raise ValueError(f"x0 angles must be in (-pi/2, pi/2) rad (got {x0[:2]!r})")
-        self.model, self.tol = model, tolerances
+        self.model, self.tol, self.quadrature = model, tolerances, quadrature
+        self._step = stepper(2 if quadrature else 0)
         self.x: State = x0  # type: ignore[assignment]
         self.t, self.stance_leg, self.x_origin, self.step_index = float(t0), int(stance_leg), float(x_origin), step_index
         self.failure: GaitFailure | None = None
         self._h = 0.0
+        self._err_prev = 1.0
         self._begin_step()
 
     # ---- bookkeeping ---------------------------------------------------------------------------
@@ -114,10 +127,10 @@ class HybridStepper:
         if self.failure is not None:
             return []
         model, tol = self.model, self.tol
-        f = _rhs(model, torque)
+        f = _rhs(model, torque, self.quadrature)
         u_at = torque if callable(torque) else (lambda *_: (float(torque[0]), float(torque[1])))
         done: list[StepRecord] = []
-        y = (*self.x, *self._work)
+        y = (*self.x, *self._work) if self.quadrature else self.x
         try:
             k = f(*self.x)
         except ControllerSingularity as exc:
@@ -147,7 +160,7 @@ class HybridStepper:
             e0, e1 = y[0] + y[1], y_new[0] + y_new[1]
             if e0 < 0.0 <= e1 and y_new[0] > 0.0:  # swing foot reaches the ground ahead: heel strike
                 try:
-                    tau, y_new = self._locate(f, y, k, hh, e0, e1)
+                    tau, y_new = self._locate(f, y, k, hh, y_new)
                 except ControllerSingularity as exc:
                     self._fail(FailureKind.SINGULARITY, t, y, str(exc))
                     break
@@ -157,7 +170,7 @@ class HybridStepper:
                 done.append(self._impact(t, y_new))
                 if self.failure is not None or (max_impacts is not None and len(done) >= max_impacts):
                     break
-                y = (*self.x, 0.0, 0.0)
+                y = (*self.x, 0.0, 0.0) if self.quadrature else self.x
                 try:
                     k = f(*self.x)
                 except ControllerSingularity as exc:
@@ -172,7 +185,9 @@ class HybridStepper:
             if t >= next_sample - 1e-12:
                 next_sample += sample_dt  # type: ignore[operator]
             y, k = y_new, k_new
-            h = hh * min(10.0, 0.9 * err ** -0.125) if err > 0.0 else hh * 10.0
+            e_acc = max(err, 1e-10)  # PI step-size control (Soderlind), order 8
+            h = hh * min(5.0, max(0.2, 0.9 * e_acc ** -0.075 * self._err_prev ** 0.025))
+            self._err_prev = e_acc
             if record is not None:
                 record(t, y[:4], u_at(*y[:4]))
             if t - self._t_step > tol.max_step_time:
@@ -180,24 +195,34 @@ class HybridStepper:
                 break
         stopped_at_impact = bool(done) and max_impacts is not None and len(done) >= max_impacts
         if self.failure is None and not stopped_at_impact:
-            self.x, self._work, self.t = tuple(y[:4]), [y[4], y[5]], t  # type: ignore[assignment]
+            self.x, self._work, self.t = tuple(y[:4]), list(y[4:6]), t  # type: ignore[assignment]
         self._h = h
         return done
 
-    def _locate(self, f: Callable, y: tuple, k: tuple, h: float, e0: float, e1: float) -> tuple[float, tuple]:
-        """Time tau in (0, h] and state where theta1 + theta2 = 0 (Newton on re-integrated steps)."""
-        tau = h * (-e0) / (e1 - e0)
-        y_tau = y
-        for _ in range(10):
-            y_tau, _, _ = self._step(f, y, k, tau, 1.0, 1.0)
+    def _locate(self, f: Callable, y: tuple, k: tuple, h: float, y1: tuple) -> tuple[float, tuple]:
+        """Time tau in (0, h] and state where theta1 + theta2 = 0: a root of the cubic Hermite
+        interpolant of e = theta1 + theta2 as first guess, then Newton on re-integrated steps."""
+        e0, e1 = y[0] + y[1], y1[0] + y1[1]
+        g0, g1 = (y[2] + y[3]) * h, (y1[2] + y1[3]) * h  # de/ds on s = tau / h in [0, 1]
+        s = -e0 / (e1 - e0)
+        for _ in range(8):  # Newton on the Hermite cubic, pure arithmetic
+            s2, s3 = s * s, s * s * s
+            p = (2 * s3 - 3 * s2 + 1) * e0 + (s3 - 2 * s2 + s) * g0 + (-2 * s3 + 3 * s2) * e1 + (s3 - s2) * g1
+            dp = (6 * s2 - 6 * s) * e0 + (3 * s2 - 4 * s + 1) * g0 + (-6 * s2 + 6 * s) * e1 + (3 * s2 - 2 * s) * g1
+            if dp == 0.0:
+                break
+            s = min(1.0, max(0.0, s - p / dp))
+        tau = s * h
+        for _ in range(6):
+            y_tau, k_tau, _ = self._step(f, y, k, tau, 1.0, 1.0)
             e, de = y_tau[0] + y_tau[1], y_tau[2] + y_tau[3]
             if de == 0.0:
                 break
-            d = e / de
-            tau -= d
-            if abs(d) < 1e-15 * max(1.0, tau) or abs(e) < 1e-15:
-                break
-        y_tau, _, _ = self._step(f, y, k, tau, 1.0, 1.0)
+            d = -e / de
+            if abs(d) < 1e-6:  # finish with a first-order correction: its error is O(d^2)
+                vel = (y_tau[2], y_tau[3], *k_tau)
+                return tau + d, tuple(a + d * b for a, b in zip(y_tau, vel))
+            tau += d
         return tau, y_tau
 
     def _check_fall(self, t: float, h: float, y: tuple, y_new: tuple) -> bool:
@@ -219,7 +244,7 @@ class HybridStepper:
         imp = heel_strike(model, x_minus)
         E_minus = model.point(x_minus)[4]
         dX = self.com_x(x_minus) - self._X_step
-        work = (y[4], y[5])
+        work = (y[4], y[5]) if self.quadrature else (math.nan, math.nan)
         real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
         rec = StepRecord(
             index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,

@@ -1,0 +1,348 @@
+"""Parameter studies (Sec. 6, Figs. 13-15): the period-1 gait and its descriptors along one parameter.
+
+A :class:`Sweep` varies ``param`` over ``values`` for each of ``series_values`` of ``series_param``.
+Each series is walked in order with continuation (Newton from the previous point's fixed point,
+no settling, so unstable gaits are followed too), then extended backwards from its first gait
+toward smaller values the same way. Where no gait is found the row has status ``'no_gait'`` and
+the reason (the failure kind and message), so the existence boundaries are data. Series run in
+parallel processes, one series per worker (continuation is sequential within a series).
+
+Swept quantities: ``R`` (foot radius), ``a`` (with ``a + b = l`` held fixed), ``gamma = mH / m``
+(with the total mass ``M = mH + 2 m`` held fixed by default, ``hold='m'`` holds the leg mass),
+``phi`` (virtual slope) and ``mu`` (CTR torque ratio).
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import multiprocessing
+import os
+import queue
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any, TextIO
+
+import numpy as np
+
+from .controllers import Controller, make_controller
+from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
+from .models import CompassModel, make_model
+from .params import WalkerParams
+
+SWEEPABLE = ("R", "a", "gamma", "phi", "mu")
+HOLDS = ("M", "m")
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """What to sweep and the fixed rest: model, law, base parameters and the base phi, mu."""
+
+    param: str
+    values: tuple[float, ...]
+    series_param: str | None = None
+    series_values: tuple[float, ...] = (math.nan,)
+    model: str = "semicircular"
+    law: str = "uvpdw"
+    base: WalkerParams = field(default_factory=lambda: WalkerParams(R=0.5))
+    phi: float = 0.01
+    mu: float = 8.0
+    slope: float = 0.0
+    hold: str = "M"
+
+    def __post_init__(self) -> None:
+        if self.param not in SWEEPABLE:
+            raise ValueError(f"param must be one of {', '.join(SWEEPABLE)} (got {self.param!r})")
+        if self.series_param is not None and (self.series_param not in SWEEPABLE or self.series_param == self.param):
+            raise ValueError(f"series_param must be one of {', '.join(SWEEPABLE)} other than param "
+                             f"{self.param!r}, or None (got {self.series_param!r})")
+        if self.hold not in HOLDS:
+            raise ValueError(f"hold must be 'M' (total mass) or 'm' (leg mass) (got {self.hold!r})")
+        object.__setattr__(self, "values", tuple(float(v) for v in self.values))
+        object.__setattr__(self, "series_values", tuple(float(v) for v in self.series_values))
+        if not self.values or not all(math.isfinite(v) for v in self.values):
+            raise ValueError(f"values must be a non-empty list of finite numbers (got {self.values!r})")
+        if self.series_param is not None and (not self.series_values
+                                              or not all(math.isfinite(v) for v in self.series_values)):
+            raise ValueError(f"series_values must be finite numbers (got {self.series_values!r})")
+        for s in self.series_values:  # every point must be a valid configuration
+            for v in self.values:
+                self.build(s, v)
+
+    def settings(self, series_value: float, value: float) -> tuple[WalkerParams, float, float]:
+        """(parameters, phi, mu) of one point."""
+        changes = {self.param: value}
+        if self.series_param is not None:
+            changes[self.series_param] = series_value
+        p, phi, mu = self.base, changes.pop("phi", self.phi), changes.pop("mu", self.mu)
+        if "a" in changes:
+            a = changes.pop("a")
+            p = p.replace(a=a, b=p.l - a)
+        if "gamma" in changes:
+            gamma = changes.pop("gamma")
+            if not gamma > 0.0:
+                raise ValueError(f"gamma must be > 0 (got {gamma!r})")
+            if self.hold == "M":
+                p = p.replace(mH=gamma * p.M / (gamma + 2.0), m=p.M / (gamma + 2.0))
+            else:
+                p = p.replace(mH=gamma * p.m)
+        return p.replace(**changes), phi, mu
+
+    def build(self, series_value: float, value: float) -> tuple[CompassModel, Controller]:
+        """The model and law of one point."""
+        p, phi, mu = self.settings(series_value, value)
+        model = make_model(self.model, p, self.slope)
+        return model, make_controller(self.law, model, phi=phi, mu=mu)
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["values"], d["series_values"] = list(self.values), list(self.series_values)
+        return d
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """One point: where it is, whether a gait exists (and why not) and the gait's descriptors."""
+
+    series_param: str
+    series_value: float
+    param: str
+    value: float
+    status: str  # 'ok' or 'no_gait'
+    reason: str  # why there is no gait ('' if ok)
+    failure_kind: str  # FailureKind value of the fall, 'no_convergence' for Newton, '' if ok
+    mH: float
+    m: float
+    a: float
+    b: float
+    R: float
+    phi: float
+    mu: float
+    period: float = math.nan  # s
+    speed: float = math.nan  # m/s
+    step_length: float = math.nan  # m
+    specific_resistance: float = math.nan  # Eqs. 28-29
+    sr_lower_bound: float = math.nan  # dE / (M g dXg), Eq. 31
+    restored_energy: float = math.nan  # J
+    heel_strike_loss: float = math.nan  # J
+    heel_strike_loss_ratio: float = math.nan  # loss / kinetic energy just before impact
+    max_floquet: float = math.nan  # largest Floquet modulus
+    stable: bool = False
+    theta1_plus: float = math.nan  # post-impact stance angle (rad): minus the half inter-leg angle
+    dtheta1_plus: float = math.nan  # rad/s
+    dtheta2_plus: float = math.nan  # rad/s
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+COLUMNS = tuple(f.name for f in fields(SweepRow))
+
+
+def _row(spec: Sweep, series_value: float, value: float, lc: LimitCycle | None, err: str = "",
+         kind: str = "") -> SweepRow:
+    p, phi, mu = spec.settings(series_value, value)
+    where = {"series_param": spec.series_param or "", "series_value": series_value, "param": spec.param,
+             "value": value, "mH": p.mH, "m": p.m, "a": p.a, "b": p.b, "R": p.R, "phi": phi, "mu": mu}
+    if lc is None:
+        return SweepRow(status="no_gait", reason=err, failure_kind=kind, **where)
+    step = lc.step
+    model, _ = spec.build(series_value, value)
+    dq = np.asarray(step.x_minus[2:4])
+    kinetic = 0.5 * float(dq @ model.mass_matrix(np.asarray(step.x_minus[:2])) @ dq)
+    x = lc.fixed_point
+    return SweepRow(
+        status="ok", reason="", failure_kind="", **where, period=lc.period, speed=lc.speed,
+        step_length=lc.step_length, specific_resistance=lc.specific_resistance,
+        sr_lower_bound=step.restored_energy / (p.M * p.g * step.com_advance) if step.com_advance > 0 else math.inf,
+        restored_energy=lc.restored_energy, heel_strike_loss=lc.heel_strike_loss,
+        heel_strike_loss_ratio=lc.heel_strike_loss / kinetic if kinetic > 0 else math.nan,
+        max_floquet=float(np.max(np.abs(lc.floquet_multipliers))), stable=lc.stable,
+        theta1_plus=float(x[0]), dtheta1_plus=float(x[2]), dtheta2_plus=float(x[3]))
+
+
+def _failure_kind(exc: NoGaitFound) -> str:
+    return exc.failure.kind.value if exc.failure is not None else "no_convergence"
+
+
+def solve_point(spec: Sweep, series_value: float, value: float, guess: Sequence[float] | None = None,
+                guess_value: float = math.nan) -> tuple[SweepRow, np.ndarray | None]:
+    """The gait at one point: continuation from ``guess`` (the fixed point found at ``guess_value``;
+    no settling), else a fresh search from the default guesses.
+
+    Returns the row and the fixed point (None without a gait). Without a gait, ``failure_kind``
+    and the first part of ``reason`` are those of the continuation attempt, if there was one.
+    """
+    model, law = spec.build(series_value, value)
+    reasons, kinds = [], []
+    attempts = ([(guess, 0, f"continuation from {spec.param} = {guess_value:g}")] if guess is not None else [])
+    for x0, settle, what in attempts + [(None, 8, "fresh search")]:
+        try:
+            lc = find_limit_cycle(model, law, x0, settle_steps=settle)
+        except NoGaitFound as exc:
+            reasons.append(f"{what}: {exc.reason}")
+            kinds.append(_failure_kind(exc))
+            continue
+        return _row(spec, series_value, value, lc), lc.fixed_point
+    return _row(spec, series_value, value, None, "; ".join(reasons), kinds[0]), None
+
+
+def run_series(spec: Sweep, series_value: float, tick: Callable[[], None] | None = None) -> list[SweepRow]:
+    """All points of one series: forward continuation, then backward from the first gait of each region."""
+    values = spec.values
+    rows: list[SweepRow] = []
+    fixed: list[np.ndarray | None] = []
+    for i, v in enumerate(values):
+        guess = fixed[-1] if fixed else None
+        row, fp = solve_point(spec, series_value, v, guess, values[i - 1] if i else math.nan)
+        rows.append(row)
+        fixed.append(fp)
+        if tick is not None:
+            tick()
+    for i in range(len(values) - 2, -1, -1):  # extend each gait region backwards by continuation
+        if fixed[i] is None and fixed[i + 1] is not None:
+            model, law = spec.build(series_value, values[i])
+            try:
+                lc = find_limit_cycle(model, law, fixed[i + 1], settle_steps=0)
+            except NoGaitFound as exc:
+                rows[i] = replace(rows[i], failure_kind=_failure_kind(exc), reason=(
+                    f"continuation from {spec.param} = {values[i + 1]:g}: {exc.reason}; {rows[i].reason}"))
+                continue
+            rows[i], fixed[i] = _row(spec, series_value, values[i], lc), lc.fixed_point
+    return rows
+
+
+class Progress:
+    """A plain-text progress bar on a stream (stderr): redrawn in place on a terminal, else every 10 %."""
+
+    def __init__(self, total: int, label: str = "", stream: TextIO | None = None, width: int = 30) -> None:
+        self.total, self.label, self.width, self.done = max(total, 1), label, width, 0
+        self.stream = sys.stderr if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last_decile = -1
+
+    def advance(self, n: int = 1) -> None:
+        self.done = min(self.done + n, self.total)
+        decile = 10 * self.done // self.total
+        if self.tty or decile != self._last_decile:
+            self._last_decile = decile
+            filled = self.width * self.done // self.total
+            bar = "#" * filled + "." * (self.width - filled)
+            end = "\r" if self.tty and self.done < self.total else "\n"
+            self.stream.write(f"{self.label} [{bar}] {self.done}/{self.total}{end}")
+            self.stream.flush()
+
+
+_TICKS: Any = None  # the worker's end of the progress queue
+
+
+def _init_worker(ticks: Any) -> None:
+    global _TICKS
+    _TICKS = ticks
+
+
+def _series_task(spec: Sweep, series_value: float) -> list[SweepRow]:
+    return run_series(spec, series_value, tick=lambda: _TICKS.put(1))
+
+
+def default_jobs() -> int:
+    """The number of cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None) -> list[SweepRow]:
+    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process).
+
+    Rows come back in series order, each series in value order.
+    """
+    jobs = min(default_jobs() if jobs is None else jobs, len(spec.series_values))
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
+    tick = progress.advance if progress is not None else None
+    if jobs == 1:
+        return [r for s in spec.series_values for r in run_series(spec, s, tick)]
+    ctx = multiprocessing.get_context()
+    ticks = ctx.Queue()
+    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                                initargs=(ticks,)) as pool:
+        futures = [pool.submit(_series_task, spec, s) for s in spec.series_values]
+        pending = set(futures)
+        while pending:
+            _, pending = cf.wait(pending, timeout=0.1)
+            _drain(ticks, tick)
+        _drain(ticks, tick)
+        return [r for f in futures for r in f.result()]
+
+
+def _drain(ticks: Any, tick: Callable[[], None] | None) -> None:
+    while True:
+        try:
+            ticks.get_nowait()
+        except queue.Empty:
+            return
+        if tick is not None:
+            tick()
+
+
+def summarize(rows: Sequence[SweepRow]) -> list[dict[str, Any]]:
+    """Per series: the range of ``value`` with gaits, the stable range, and why the gaits end at each side.
+
+    ``first_gait``/``last_gait`` are the rows at the ends of the gait range; ``below``/``above`` the
+    no-gait rows next to them (None where the range reaches the end of the swept values), whose
+    ``failure_kind`` and ``reason`` say why the gaits stop; ``gaps`` lists no-gait values inside.
+    """
+    out = []
+    for s in dict.fromkeys(r.series_value for r in rows):
+        series = [r for r in rows if r.series_value == s]
+        ok = [i for i, r in enumerate(series) if r.ok]
+        stable = [r.value for r in series if r.ok and r.stable]
+        entry: dict[str, Any] = {"series_param": series[0].series_param, "series_value": s,
+                                 "param": series[0].param, "n_points": len(series), "n_gaits": len(ok)}
+        if ok:
+            lo, hi = ok[0], ok[-1]
+            entry.update(gait_min=series[lo].value, gait_max=series[hi].value,
+                         stable_min=min(stable, default=math.nan), stable_max=max(stable, default=math.nan),
+                         first_gait=series[lo].as_dict(), last_gait=series[hi].as_dict(),
+                         below=series[lo - 1].as_dict() if lo > 0 else None,
+                         above=series[hi + 1].as_dict() if hi + 1 < len(series) else None,
+                         gaps=[series[i].value for i in range(lo, hi + 1) if not series[i].ok])
+        out.append(entry)
+    return out
+
+
+def parse_values(text: str) -> tuple[float, ...]:
+    """'START:STOP:NUM' (NUM evenly spaced values, ends included) or a comma-separated list."""
+    try:
+        if ":" in text:
+            start, stop, num = text.split(":")
+            n = int(num)
+            if n < 1:
+                raise ValueError
+            return tuple(round(float(v), 12) for v in np.linspace(float(start), float(stop), n))
+        return tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"values must be 'START:STOP:NUM' or a comma-separated list of numbers (got {text!r})"
+                         ) from None
+
+
+PAPER_PHIS = (0.01, 0.02, 0.03)
+"""The virtual slopes of Figs. 13 and 15 (rad)."""
+
+
+def paper_sweep(figure: int, n: int) -> Sweep:
+    """The study behind Fig. 13 (R, three phi), 14 (R, three a, phi = 0.02) or 15 (gamma, three phi,
+    R = 0.5 m, M = 20 kg held) of UVPDW on semicircular feet, with ``n`` swept values per series."""
+    if figure == 13:
+        return Sweep("R", np.linspace(0.0, 1.0, n), "phi", PAPER_PHIS)
+    if figure == 14:
+        return Sweep("R", np.linspace(0.0, 1.0, n), "a", (0.3, 0.5, 0.7), phi=0.02)
+    if figure == 15:
+        return Sweep("gamma", np.linspace(0.1, 12.0, n), "phi", PAPER_PHIS, hold="M")
+    raise ValueError(f"figure must be 13, 14 or 15 (got {figure!r})")
