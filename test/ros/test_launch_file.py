@@ -1,0 +1,46 @@
+# Copyright 2026 compass_walker maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""launch/walker.launch.py: syntax everywhere; its description where `launch` exists."""
+
+import importlib.util
+
+import pytest
+from ros_harness import REPO
+
+LAUNCH_FILE = REPO / 'launch' / 'walker.launch.py'
+
+
+def test_launch_file_compiles():
+    compile(LAUNCH_FILE.read_text(), str(LAUNCH_FILE), 'exec')
+
+
+def test_generate_launch_description():
+    # Not `importorskip('launch')`: run from the repo root, the launch/ folder
+    # itself imports as a namespace package when the real one is absent.
+    pytest.importorskip('launch_ros', reason='launch_ros is not installed (no wheel here)')
+    from launch.actions import DeclareLaunchArgument
+    from launch.launch_description import LaunchDescription
+    from launch_ros.actions import Node
+
+    spec = importlib.util.spec_from_file_location('walker_launch', LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    description = module.generate_launch_description()
+    assert isinstance(description, LaunchDescription)
+    args = [e for e in description.entities if isinstance(e, DeclareLaunchArgument)]
+    assert [a.name for a in args] == ['params_file']
+    assert args[0].default_value is not None
+    nodes = [e for e in description.entities if isinstance(e, Node)]
+    assert len(nodes) == 3
