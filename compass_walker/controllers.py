@@ -210,6 +210,9 @@ def make_controller(name: str, model: CompassModel | None = None, *, phi: float 
     law = laws[name]()
     if model is not None:
         if model.name == "virtual-flat" and not isinstance(law, VirtualAnkle):
+            if law.needs_ankle:
+                raise ValueError(f"law {name!r} needs a real ankle actuator; the virtual-flat model's ankle carries "
+                                 "the virtual ankle torque: use 'uvpdw' or 'passive'")
             law = VirtualAnkle(law)
         elif isinstance(law, VirtualAnkle) and model.name != "virtual-flat":
             raise ValueError(f"law 'virtual_ankle' is for the virtual-flat model (got model {model.name!r})")

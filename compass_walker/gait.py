@@ -43,10 +43,11 @@ class StepRecord:
     x_plus: tuple[float, float, float, float]  # post-impact state after the leg exchange
     stance_leg: int
     contact_x: float  # X of this step's stance contact point at 0+ (m)
-    step_length: float  # distance between this contact point and the next (m)
+    step_length: float  # next step's contact point at 0+ minus this one's: roll + jump (m)
     com_advance: float  # dXg over the step (m)
     restored_energy: float  # dE = E(T-) - E(0+) (J), Eq. 31
-    heel_strike_loss: float  # -dE_hs >= 0 at the impact ending the step (J), Eq. 39
+    heel_strike_loss: float  # -dE_hs at the impact ending the step (J), Eq. 39; >= 0 except on the
+    # virtual-flat/linearized models near R = l, whose own inertia the semicircular impact need not dissipate
     ankle_abs_work: float  # int |dtheta1 u1| dt (J)
     hip_abs_work: float  # int |dthetaH u2| dt (J)
     specific_resistance: float  # p / (M g v), real actuators only, Eqs. 28-29
@@ -61,7 +62,8 @@ class StepRecord:
 @dataclass(frozen=True)
 class Trajectory:
     """Samples of a run: time (s), state (N,4), torques (N,2), energy (J, world frame), CoM (N,2, world),
-    stance contact X (m), stance leg id and step index; impacts appear as two samples at one time."""
+    stance contact X (m), stance leg id and step index. An impact appears as two samples at one
+    time (pre and post), except the last of a run, which ends on its pre-impact sample."""
 
     t: np.ndarray
     x: np.ndarray

@@ -23,7 +23,7 @@ class ImpactResult:
     H: np.ndarray
     N: np.ndarray
     energy_lost: float  # -dE_hs = 1/2 dtheta-^T N dtheta- (J)
-    step_length: float  # new contact point minus old one (m)
+    contact_jump: float  # new contact point minus the stance contact point at the impact (m)
 
 
 def _cross(r: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -88,4 +88,4 @@ def heel_strike(model: CompassModel, x_minus) -> ImpactResult:
     N = dissipation_matrix(model, x[:2], H)
     loss = 0.5 * float(x[2:4] @ N @ x[2:4])
     x_plus = (float(x[1]), float(x[0]), float(dq[0]), float(dq[1]))
-    return ImpactResult(x_plus, H, N, loss, model.step_length(float(x[0]), float(x[1])))
+    return ImpactResult(x_plus, H, N, loss, model.contact_jump(float(x[0]), float(x[1])))

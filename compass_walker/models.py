@@ -189,8 +189,9 @@ class CompassModel:
         """Height of the hip above the ground."""
         return self.R_dyn + (self.params.l - self.R_dyn) * math.cos(t1)
 
-    def step_length(self, t1: float, t2: float) -> float:
-        """Distance from the stance contact point to the swing foot's contact point at heel strike."""
+    def contact_jump(self, t1: float, t2: float) -> float:
+        """Distance from the stance contact point to the swing foot's contact point at heel strike
+        (the rolled distance of the stance foot during the step is not included)."""
         return (self.params.l - self.R_dyn) * (math.sin(t1) - math.sin(t2))
 
     def potential(self, q: np.ndarray) -> np.ndarray:

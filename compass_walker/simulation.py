@@ -249,11 +249,12 @@ class HybridStepper:
         rec = StepRecord(
             index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,
             x_minus=x_minus, x_plus=imp.x_plus, stance_leg=self.stance_leg, contact_x=self._contact_step,
-            step_length=imp.step_length, com_advance=dX, restored_energy=E_minus - self._E_step,
+            step_length=self.x_origin + model.R_dyn * x_minus[0] + imp.contact_jump - self._contact_step,
+            com_advance=dX, restored_energy=E_minus - self._E_step,
             heel_strike_loss=imp.energy_lost, ankle_abs_work=work[0], hip_abs_work=work[1],
             specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf, N=imp.N)
         R = model.R_dyn
-        self.x_origin += R * x_minus[0] + imp.step_length - R * x_minus[1]
+        self.x_origin += R * x_minus[0] + imp.contact_jump - R * x_minus[1]
         self.x, self.t = imp.x_plus, t
         self.stance_leg = 1 - self.stance_leg
         self.step_index += 1
@@ -296,7 +297,7 @@ def simulate(model: CompassModel, controller: Controller, x0: Sequence[float], s
     period, as the ROS controller does; otherwise it acts continuously. ``sample_dt`` adds uniform
     output samples. A fall ends the run with ``result.failure`` set; nothing raises.
     """
-    if not isinstance(steps, int) or steps < 1:
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
     if control_period is not None and not 1e-6 <= control_period <= 1.0:
         raise ValueError(f"control_period must be in [1e-6, 1] s (got {control_period!r})")

@@ -1,30 +1,71 @@
-"""The suite's topic table: names and message types shared by the bag I/O and the ROS nodes.
+"""The suite's topics and messages: ONE table and ONE conversion, shared by the ROS nodes and the bags.
 
-Pure Python on purpose (no rosbags, no rclpy, no numpy): the ROS 2 nodes import this module to
-publish on exactly the topics that ``compass_walker.bags`` writes and reads.
+No rclpy, no rosbags: the ROS nodes import this module to publish exactly what
+:mod:`compass_walker.bags` writes and reads.
+
+* :data:`TOPICS`: name, message type, ``BagData`` attribute and QoS kind of every topic.
+* :func:`to_fields`: a component message (:mod:`compass_walker.components.messages`) ->
+  ``[(topic, fields), ...]``, ``fields`` being plain Python values keyed by the ``.msg`` field
+  names (nested messages as dicts, arrays as lists of float): what
+  ``rosidl_runtime_py.set_message_fields(msg, fields)`` and ``BagWriter.write`` take.
+* :func:`config_fields` / :func:`config_from_yaml`: the run's :class:`WalkerConfig` as the YAML
+  text of ``/walker/config`` and back.
+
+Stamps: ``header.stamp`` (``Clock.clock``) is the simulation time ``t`` in integer nanoseconds,
+:func:`stamp_ns`; a bag's log time for the message is the same number.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .components.joint_states import COMMAND_JOINTS
+from .components.messages import (
+    Command,
+    GaitFailureEvent,
+    GaitMetrics,
+    HeelStrike,
+    JointStates,
+    VirtualGravity,
+    WalkerState,
+)
+from .config import WalkerConfig, config_from_mapping
+
+NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)
 class Topic:
-    """One topic of the suite: ROS name, message type and the ``BagData`` attribute it loads into."""
+    """One topic: ROS name, message type, the ``BagData`` attribute it loads into, and its QoS.
+
+    ``latched`` topics are published once, reliable + transient local with depth 1, so late
+    subscribers (a recorder started after the simulator) still get the message; the others use
+    the default QoS (reliable, volatile, depth 10).
+    """
 
     name: str
     msgtype: str
     key: str
     doc: str
+    latched: bool = False
 
 
+WALKER_CONFIG = Topic(
+    "/walker/config", "std_msgs/msg/String", "config",
+    "the run's WalkerConfig as a ROS params YAML (config_fields)", latched=True)
 JOINT_STATES = Topic(
     "/joint_states", "sensor_msgs/msg/JointState", "joint_states", "joint angles and rates")
 WALKER_STATE = Topic(
     "/walker/state", "compass_walker_msgs/msg/WalkerState", "state", "model state x, CoM, energy")
 CONTROLLER_COMMANDS = Topic(
     "/controller/commands", "std_msgs/msg/Float64MultiArray", "commands",
-    "torques [ankle u1, hip u2] (N m)")
+    "torques [ankle u1, hip u2] (N m), ros2_control effort-controller shape")
+CONTROLLER_TORQUE = Topic(
+    "/controller/torque", "compass_walker_msgs/msg/TorqueCommand", "torques",
+    "torques [ankle u1, hip u2] (N m) stamped with the state they answer")
 HEEL_STRIKE = Topic(
     "/walker/heel_strike", "compass_walker_msgs/msg/HeelStrike", "heel_strikes",
     "impact events")
@@ -40,9 +81,11 @@ GAIT_FAILURE = Topic(
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "clock", "simulation time")
 
 TOPICS: tuple[Topic, ...] = (
+    WALKER_CONFIG,
     JOINT_STATES,
     WALKER_STATE,
     CONTROLLER_COMMANDS,
+    CONTROLLER_TORQUE,
     HEEL_STRIKE,
     VIRTUAL_GRAVITY,
     GAIT_METRICS,
@@ -53,3 +96,101 @@ TOPICS: tuple[Topic, ...] = (
 
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""
+
+COMMANDS_LABEL = ",".join(COMMAND_JOINTS)
+"""``layout.dim[0].label`` of ``/controller/commands``: the order of ``data``, 'stance_ankle,hip'."""
+
+Fields = dict[str, Any]
+
+
+def stamp_ns(t: float) -> int:
+    """Simulation time (s) -> the integer nanoseconds of stamps and bag log times, round(t * 1e9)."""
+    return round(t * 1e9)
+
+
+def time_fields(t: float) -> Fields:
+    """``builtin_interfaces/Time`` fields of the simulation time ``t`` (s)."""
+    sec, nanosec = divmod(stamp_ns(t), NS_PER_S)
+    return {"sec": sec, "nanosec": nanosec}
+
+
+def _plain(value: Any) -> Any:
+    """Plain Python value for a message field: bool, int, float, str, or a list of them."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if isinstance(value, str):
+        return value
+    return [_plain(v) for v in value]
+
+
+def _stamped(t: float, body: Any) -> Fields:
+    """``header`` (stamp ``t``, empty frame_id) plus the fields of the dataclass ``body`` except ``t``."""
+    out: Fields = {"header": {"stamp": time_fields(t), "frame_id": ""}}
+    out.update({f.name: _plain(getattr(body, f.name)) for f in fields(body) if f.name != "t"})
+    return out
+
+
+_TOPIC_OF: dict[type, Topic] = {
+    WalkerState: WALKER_STATE,
+    JointStates: JOINT_STATES,
+    HeelStrike: HEEL_STRIKE,
+    GaitMetrics: GAIT_METRICS,
+    GaitFailureEvent: GAIT_FAILURE,
+}
+
+
+def to_fields(msg: Any) -> list[tuple[str, Fields]]:
+    """The ``(topic, fields)`` a component message is published as, in publishing order.
+
+    A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
+    ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
+    :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``).
+    """
+    if isinstance(msg, Command):
+        u = _plain(msg.u)
+        layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
+        return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
+                (CONTROLLER_TORQUE.name, {"header": {"stamp": time_fields(msg.t), "frame_id": ""}, "torque": u})]
+    if isinstance(msg, VirtualGravity):
+        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
+    topic = _TOPIC_OF.get(type(msg))
+    if topic is None:
+        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
+                        f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, VirtualGravity))}")
+    out = [(topic.name, _stamped(msg.t, msg))]
+    if isinstance(msg, WalkerState):
+        out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
+    return out
+
+
+CONFIG_COMMENT = "# compass_walker run configuration (WalkerConfig) in ROS 2 params-file format\n"
+
+
+def config_yaml(config: WalkerConfig) -> str:
+    """The config as a ROS params file (``/**: ros__parameters: {...}``), usable as ``--config``."""
+    params = config.as_dict()
+    if not params["initial_state"]:
+        del params["initial_state"]  # () = the limit cycle's; a ROS params file cannot hold an empty list
+    return CONFIG_COMMENT + yaml.safe_dump({"/**": {"ros__parameters": params}}, sort_keys=False)
+
+
+def config_fields(config: WalkerConfig) -> Fields:
+    """``std_msgs/String`` fields of ``/walker/config``: ``{"data": config_yaml(config)}``."""
+    return {"data": config_yaml(config)}
+
+
+def config_from_yaml(text: str) -> WalkerConfig:
+    """Inverse of :func:`config_yaml`; raises ValueError naming the problem."""
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"not valid YAML: {exc}") from None
+    section = doc.get("/**") if isinstance(doc, dict) else None
+    params = section.get("ros__parameters") if isinstance(section, dict) else None
+    if not isinstance(params, dict):
+        raise ValueError("expected a ROS params mapping '/**: ros__parameters: {...}'")
+    return config_from_mapping(params)

@@ -20,6 +20,7 @@ class _StepStart:
     t: float
     x: tuple[float, float, float, float]
     com_x: float
+    contact_x: float
 
 
 class AnalyzerCore:
@@ -52,7 +53,7 @@ class AnalyzerCore:
             bisect.insort(self._state_t, s.t)
         self._states[s.t] = s
         if self._start is None:
-            self._start = _StepStart(s.step_index, s.t, s.state, s.com[0])
+            self._start = _StepStart(s.step_index, s.t, s.state, s.com[0], s.contact_x)
         out: list[Output] = []
         if new and s.t in self._cmds:
             out.append(VirtualGravity(s.t, virtual_gravity_sample(self.model, s.state, self._cmds[s.t])))
@@ -120,7 +121,7 @@ class AnalyzerCore:
         real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
         restored = model.point(h.pre_impact_state)[4] - model.point(st.x)[4]
         m = GaitMetrics(t=h.t, step_index=h.step_index, period=period,
-                        step_length=model.step_length(h.pre_impact_state[0], h.pre_impact_state[1]),
+                        step_length=h.contact_x - st.contact_x,
                         com_advance=dX, speed=dX / period if period > 0 else math.nan,
                         specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf,
                         restored_energy=restored, heel_strike_loss=h.energy_lost)
@@ -132,6 +133,6 @@ class AnalyzerCore:
         cmd_keep = [t for t in self._cmd_t if t >= keep_from]
         self._cmds = {t: self._cmds[t] for t in cmd_keep}
         self._cmd_t = cmd_keep
-        self._start = _StepStart(h.step_index + 1, h.t, h.post_impact_state, com_x)
+        self._start = _StepStart(h.step_index + 1, h.t, h.post_impact_state, com_x, h.contact_x)
         self.metrics.append(m)
         return m

@@ -93,8 +93,9 @@ class SimulatorCore:
         self.held = u
         strikes = []
         for rec in st.advance((self.tick_index + 1) * self.dt, u):
+            contact = rec.contact_x + rec.step_length  # the new stance contact point
             strikes.append(HeelStrike(rec.t_start + rec.period, rec.index, rec.stance_leg, 1 - rec.stance_leg,
-                                      rec.x_minus, rec.x_plus, rec.contact_x + rec.step_length, rec.heel_strike_loss))
+                                      rec.x_minus, rec.x_plus, contact, rec.heel_strike_loss))
         self.tick_index += 1
         failure = GaitFailureEvent.from_failure(st.failure) if st.failure is not None else None
         return TickResult(self.state(), strikes, failure)

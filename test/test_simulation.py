@@ -1,0 +1,229 @@
+"""Hybrid simulation: typed falls, input validation, zero-order-hold convergence, bookkeeping of
+the trajectory and the step records (world frame, leg ids, contact points)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from compass_walker import (
+    FailureKind,
+    HybridStepper,
+    Tolerances,
+    WalkerParams,
+    find_limit_cycle,
+    heel_strike,
+    make_controller,
+    make_model,
+    simulate,
+)
+
+PASSIVE_FP = (-0.27127462, 0.27127462, 1.09286681, 0.37613459)  # slope 0.0525, flat feet
+
+
+@pytest.fixture(scope="module")
+def passive():
+    model = make_model("flat", slope=0.0525)
+    return model, make_controller("passive", model)
+
+
+@pytest.fixture(scope="module")
+def fig8():
+    model = make_model("semicircular", WalkerParams(R=0.5))
+    ctrl = make_controller("uvpdw", model, phi=0.01)
+    return model, ctrl, find_limit_cycle(model, ctrl).fixed_point
+
+
+# ---- falls are typed results -------------------------------------------------------------------
+def test_too_little_push_falls_backward(passive):
+    model, ctrl = passive
+    res = simulate(model, ctrl, (-0.27, 0.27, 0.3, 0.1), 5)
+    f = res.failure
+    assert not res.walked and f.kind is FailureKind.FELL_BACKWARD and f.kind.value == "fell_backward"
+    assert f.step_index == 0 and not res.steps and 0.0 < f.time < 0.5
+    assert abs(f.state[2]) < 1e-9 and f.state[0] < 0  # stopped before mid-stance
+    assert res.trajectory.t[-1] <= f.time + 1e-12 and "fell_backward" in str(f)
+
+
+@pytest.mark.parametrize("x0", [(-0.27, 0.27, 3.0, 0.3), (-0.2, 0.2, 2.0, 4.0)])
+def test_too_hard_push_puts_the_hip_on_the_ground(passive, x0):
+    model, ctrl = passive
+    f = simulate(model, ctrl, x0, 5).failure
+    assert f is not None and f.kind is FailureKind.HIP_ON_GROUND and f.step_index == 0
+    assert model.hip_height(f.state[0]) <= 0.0 and f.time > 0.0
+
+
+def test_no_heel_strike_within_the_step_time_limit(passive):
+    model, ctrl = passive
+    res = simulate(model, ctrl, PASSIVE_FP, 3, tolerances=Tolerances(max_step_time=0.3))
+    f = res.failure
+    assert f.kind is FailureKind.NO_HEEL_STRIKE and f.time == pytest.approx(0.3, abs=0.05) and f.step_index == 0
+    # and a walker that really never puts its foot down: a big-footed rocker on a steep slope
+    rocker = make_model("semicircular", WalkerParams(R=0.5), slope=0.0525)
+    f = simulate(rocker, make_controller("passive", rocker), (-0.25, 0.25, 1.1, 0.4), 3).failure
+    assert f.kind is FailureKind.NO_HEEL_STRIKE and f.time > 5.0
+    assert all(math.isfinite(v) for v in f.state)
+
+
+def test_a_fall_in_a_later_step_reports_that_step(passive):
+    model, ctrl = passive
+    res = simulate(model, ctrl, (-0.27, 0.27, 1.09, -3.0), 5)
+    f = res.failure
+    assert len(res.steps) == 1 and f.step_index == 1 and f.kind is FailureKind.FELL_BACKWARD
+    assert f.time > res.steps[0].period
+    assert int(res.trajectory.step[-1]) == 1
+
+
+def test_unstable_gait_diverges_into_a_typed_fall(passive):
+    model, ctrl = passive
+    x = np.array([-0.25726398, 0.25726398, 1.21141891, 0.71197978]) + [0.0, 0.0, 1e-3, 0.0]
+    res = simulate(model, ctrl, x, 30)
+    assert res.failure is not None and res.failure.step_index == len(res.steps) >= 2
+    assert isinstance(res.failure.kind, FailureKind)
+
+
+# ---- bad input ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("kw, name", [
+    ({"steps": 0}, "steps"), ({"steps": 2.5}, "steps"), ({"steps": "3"}, "steps"),
+    ({"control_period": 0.0}, "control_period"), ({"control_period": 2.0}, "control_period"),
+    ({"control_period": float("nan")}, "control_period"),
+    ({"sample_dt": 0.0}, "sample_dt"), ({"sample_dt": -1e-3}, "sample_dt"),
+    ({"x0": (0.1, -0.1, 1.0)}, "x0"), ({"x0": (float("nan"), 0.1, 1.0, 0.0)}, "x0"),
+    ({"x0": (1.6, -1.6, 1.0, 0.0)}, "x0"),
+])
+def test_bad_simulate_inputs_raise_value_error_naming_the_parameter(passive, kw, name):
+    model, ctrl = passive
+    args = {"x0": PASSIVE_FP, "steps": 2}
+    args.update(kw)
+    with pytest.raises(ValueError, match=name):
+        simulate(model, ctrl, args.pop("x0"), args.pop("steps"), **args)
+
+
+@pytest.mark.parametrize("kw", [{"rtol": 0.5}, {"atol": 1.0}, {"max_step_time": 0.0}, {"rtol": "1e-8"}])
+def test_bad_tolerances(kw):
+    with pytest.raises(ValueError, match=next(iter(kw))):
+        Tolerances(**kw)
+
+
+def test_the_law_must_suit_the_model():
+    semi = make_model("semicircular", WalkerParams(R=0.5))
+    with pytest.raises(ValueError, match="'ctr'"):
+        simulate(semi, make_controller("ctr"), (-0.2, 0.2, 1.0, 0.5), 1)
+
+
+# ---- zero-order hold -------------------------------------------------------------------------
+@pytest.mark.parametrize("case", ["uvpdw", "ctr"])
+def test_zoh_converges_to_continuous_control_at_first_order(case, fig8):
+    if case == "uvpdw":
+        model, ctrl, x0 = fig8
+        steps = 1
+    else:
+        model = make_model("flat")
+        ctrl = make_controller("ctr", model, phi=0.02, mu=8.0)
+        x0, steps = find_limit_cycle(model, ctrl).fixed_point, 2
+    ref = simulate(model, ctrl, x0, steps, record=False).steps[-1]
+    errs = []
+    for dt in (8e-3, 4e-3, 2e-3, 1e-3):
+        rec = simulate(model, ctrl, x0, steps, control_period=dt, record=False).steps[-1]
+        errs.append(max(np.max(np.abs(np.subtract(rec.x_plus, ref.x_plus))), abs(rec.period - ref.period)))
+    errs = np.array(errs)
+    ratios = errs[:-1] / errs[1:]
+    assert np.all((ratios > 1.6) & (ratios < 2.5)), (errs, ratios)  # O(dt): halving dt halves the error
+    assert errs[-1] < 1e-3
+
+
+def test_zoh_torque_is_piecewise_constant(fig8):
+    model, ctrl, x0 = fig8
+    dt = 0.005
+    tr = simulate(model, ctrl, x0, 1, control_period=dt, sample_dt=1e-3).trajectory
+    law = ctrl.bind(model)
+    held = {}
+    for i in range(len(tr.t) - 1):
+        if tr.t[i + 1] == tr.t[i]:
+            continue  # a tick boundary (end of one period, start of the next) or the impact
+        k = math.floor(tr.t[i] / dt + 1e-9)
+        if k not in held:  # first sample of period k: the law sampled at the period's start
+            assert tr.t[i] == pytest.approx(k * dt, abs=1e-12)
+            held[k] = tuple(tr.u[i])
+            assert held[k] == pytest.approx(law(*tr.x[i]), rel=1e-12)
+        assert tuple(tr.u[i]) == held[k] and tuple(tr.u[i + 1]) == held[k]  # held over the period
+    assert len(held) == pytest.approx(tr.t[-1] / dt, abs=1.0) and len(set(held.values())) == len(held)
+
+
+# ---- bookkeeping -----------------------------------------------------------------------------
+def test_steps_chain_and_world_frame_bookkeeping(fig8):
+    model, ctrl, x0 = fig8
+    R = model.params.R
+    res = simulate(model, ctrl, x0 + np.array([0.0, 0.0, 0.03, 0.0]), 4, sample_dt=0.01)
+    assert res.walked and [s.index for s in res.steps] == [0, 1, 2, 3]
+    assert [s.stance_leg for s in res.steps] == [0, 1, 0, 1]
+    for a, b in zip(res.steps, res.steps[1:]):
+        assert b.x_start == a.x_plus and b.t_start == pytest.approx(a.t_start + a.period, abs=1e-15)
+        # the contact point rolls R (theta1(T-) - theta1(0+)), then jumps to the new foot: step_length
+        assert b.contact_x - a.contact_x == pytest.approx(a.step_length, abs=1e-12)
+        assert a.step_length == pytest.approx(R * (a.x_minus[0] - a.x_start[0]) + heel_strike(model, a.x_minus).contact_jump,
+                                              abs=1e-12)
+    for s in res.steps:
+        assert s.x_minus[0] + s.x_minus[1] == pytest.approx(0.0, abs=1e-12) and s.x_minus[0] > 0
+        assert s.speed == pytest.approx(s.com_advance / s.period)
+        assert s.heel_strike_loss > 0 and s.ankle_abs_work == 0.0
+    tr = res.trajectory
+    # uniform samples requested: every multiple of 10 ms is a sample time
+    total = res.steps[-1].t_start + res.steps[-1].period
+    for k in range(1, int(total / 0.01)):
+        assert np.min(np.abs(tr.t - 0.01 * k)) < 1e-9
+    # world CoM = step-frame CoM + the step frame's origin; contact at origin + R theta1
+    origin = tr.contact_x - R * tr.x[:, 0]
+    np.testing.assert_allclose(tr.com, model.com(tr.x[:, :2]) + np.column_stack([origin, 0 * origin]), atol=1e-12)
+    assert np.all(np.diff(tr.com[:, 0]) >= -1e-12)  # the CoM only moves forward in this gait
+    # record=False: same steps, no samples
+    res2 = simulate(model, ctrl, x0 + np.array([0.0, 0.0, 0.03, 0.0]), 4, record=False, sample_dt=0.01)
+    assert len(res2.trajectory.t) == 0
+    np.testing.assert_allclose([s.x_plus for s in res2.steps], [s.x_plus for s in res.steps], atol=1e-11)
+
+
+def test_slope_energy_is_continuous_in_the_world_frame(passive):
+    model, ctrl = passive
+    res = simulate(model, ctrl, PASSIVE_FP, 3)
+    tr = res.trajectory
+    # passive: the world-frame energy (slope potential included, not re-zeroed per step frame) is
+    # constant within a step and drops by exactly the loss at each impact
+    for s in res.steps:
+        assert np.ptp(tr.step_slice(s.index).energy) < 1e-9
+    assert tr.energy[0] - tr.energy[-1] == pytest.approx(sum(s.heel_strike_loss for s in res.steps[:-1]), abs=1e-9)
+    # on the cycle the slope gives back per step what the impact takes: M g sin(slope) dXg
+    p = model.params
+    for s in res.steps:
+        assert s.heel_strike_loss == pytest.approx(p.M * p.g * math.sin(0.0525) * s.com_advance, rel=1e-7)
+
+
+def test_stepper_driven_in_chunks_matches_simulate(fig8):
+    """The ROS simulator advances HybridStepper in control-period chunks under a continuous law."""
+    model, ctrl, x0 = fig8
+    law = ctrl.bind(model)
+    st = HybridStepper(model, x0)
+    steps = []
+    t = 0.0
+    while len(steps) < 2 and st.failure is None:
+        t += 0.01
+        steps += st.advance(t, law)
+    ref = simulate(model, ctrl, x0, 2, record=False).steps
+    for a, b in zip(steps, ref):
+        np.testing.assert_allclose(a.x_plus, b.x_plus, atol=1e-9)
+        assert a.period == pytest.approx(b.period, abs=1e-9)
+
+
+def test_stepper_world_frame_energy_and_com_on_a_slope(passive):
+    """HybridStepper.energy()/com_x() (the simulator component's path) in the world frame: on the
+    passive slope the energy drops by exactly the heel-strike losses, the CoM advances."""
+    model, ctrl = passive
+    st = HybridStepper(model, PASSIVE_FP)
+    E0, X0 = st.energy(), st.com_x()
+    done = st.advance(math.inf, ctrl.bind(model), max_impacts=3)
+    assert len(done) == 3 and st.step_index == 3 and st.stance_leg == 1
+    assert E0 - st.energy() == pytest.approx(sum(s.heel_strike_loss for s in done), abs=1e-9)
+    assert st.com_x() - X0 == pytest.approx(sum(s.com_advance for s in done), abs=1e-12)
+    assert st.contact_x() == pytest.approx(sum(s.step_length for s in done), abs=1e-12)  # R = 0
+    res = simulate(model, ctrl, PASSIVE_FP, 3)
+    assert res.trajectory.energy[0] == pytest.approx(E0, abs=1e-12)
