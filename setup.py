@@ -114,12 +114,13 @@ DATA_PACKAGES = {k: v for k, v in DATA_PACKAGES.items() if os.path.isdir(v[0])}
 packages = find_packages(include=[package_name, package_name + '.*'])
 packages += sorted(DATA_PACKAGES)
 
-test_requires = ['pytest']
 extras = {
-    'test': test_requires,
-    'bags': ['rosbags'],
+    'bags': ['rosbags>=0.10.11'],
     'plots': ['matplotlib'],
 }
+# sympy derives the equations of motion independently in test_models.py
+test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots']
+extras['test'] = test_requires
 extras['all'] = sorted({req for reqs in extras.values() for req in reqs})
 
 setup(
