@@ -12,7 +12,8 @@ No rclpy, no rosbags: the ROS nodes import this module to publish exactly what
   text of ``/walker/config`` and back.
 
 Stamps: ``header.stamp`` (``Clock.clock``) is the simulation time ``t`` in integer nanoseconds,
-:func:`stamp_ns`; a bag's log time for the message is the same number.
+:func:`stamp_ns`; a bag's log time for the message is the same number. A receiver turns a stamp
+back into ``t`` with :func:`seconds` (``seconds(sec * 10**9 + nanosec)``).
 """
 from __future__ import annotations
 
@@ -42,8 +43,8 @@ class Topic:
     """One topic: ROS name, message type, the ``BagData`` attribute it loads into, and its QoS.
 
     ``latched`` topics are published once, reliable + transient local with depth 1, so late
-    subscribers (a recorder started after the simulator) still get the message; the others use
-    the default QoS (reliable, volatile, depth 10).
+    subscribers (a recorder started after the simulator) still get the message; the others are
+    streams, reliable + volatile (the nodes' depth: ``compass_walker.ros.convert.STREAM_QOS``).
     """
 
     name: str
@@ -106,6 +107,11 @@ Fields = dict[str, Any]
 def stamp_ns(t: float) -> int:
     """Simulation time (s) -> the integer nanoseconds of stamps and bag log times, round(t * 1e9)."""
     return round(t * 1e9)
+
+
+def seconds(t_ns: int) -> float:
+    """Integer nanoseconds of a stamp -> simulation time (s): how the analyzer reads stamps back."""
+    return t_ns / NS_PER_S
 
 
 def time_fields(t: float) -> Fields:

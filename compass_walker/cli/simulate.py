@@ -1,14 +1,25 @@
-"""``compass-walker simulate``: walk N steps and print a per-step table (or write CSV)."""
+"""``compass-walker simulate``: walk N steps and print a per-step table (or write CSV).
+
+With ``--bag DIR`` the run is the ROS suite's lockstep loop (``run_lockstep``: simulator,
+controller and analyzer components, zero-order-hold torques over ``control_period``), recorded
+into a new rosbag2 bag with the topics, types and stamps the nodes publish; the table then
+comes from the analyzer's per-step metrics. Without it, the library's ``simulate``.
+"""
 from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
+from ..components.messages import GaitFailureEvent, HeelStrike, WalkerState
+from ..config import WalkerConfig
+from ..gait import GaitFailure
 from ..limit_cycle import DEFAULT_GUESSES
 from ..simulation import simulate
-from . import EXIT_OK
+from . import EXIT_BAD_INPUT, EXIT_OK
 from .common import add_walker_options, walker_config
 
 COLUMNS = ("step", "t_start", "period", "step_length", "com_advance", "speed", "specific_resistance",
@@ -20,10 +31,45 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_walker_options(p)
     p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
     p.add_argument("--x0", type=float, nargs=4, metavar=("TH1", "TH2", "DTH1", "DTH2"),
-                   help=f"post-impact initial state (default: config initial_state, else {DEFAULT_GUESSES[0]})")
-    p.add_argument("--control-period", type=float, help="sample the law with a zero-order hold (s)")
+                   help=f"post-impact initial state (default: config initial_state, else {DEFAULT_GUESSES[0]}; "
+                        "with --bag: else the limit cycle's)")
+    p.add_argument("--control-period", type=float, help="sample the law with a zero-order hold (s); "
+                   "with --bag default: the config's control_period")
     p.add_argument("--csv", type=Path, help="also write the table to this CSV file")
+    p.add_argument("--bag", type=Path, metavar="DIR", help="run the ROS nodes' lockstep loop and record "
+                   "every topic into the new rosbag2 bag DIR (needs rosbags)")
+    p.add_argument("--storage", choices=("mcap", "sqlite3"), help="bag storage: mcap (default, ROS 2 Jazzy) "
+                   "or sqlite3 (ROS 2 Humble)")
+    p.add_argument("--bag-version", type=int, choices=(8, 9),
+                   help="rosbag2 format version (default 9 for mcap, 8 for sqlite3)")
     p.set_defaults(run=run)
+
+
+def require_rosbags(option: str) -> None:
+    """Raise ValueError (CLI exit 2) if the optional ``rosbags`` package is missing."""
+    if importlib.util.find_spec("rosbags") is None:
+        raise ValueError(f"{option} needs the rosbags package: pip install 'rosbags>=0.10.11'")
+
+
+def print_table(columns: Sequence[str], rows: Sequence[tuple]) -> None:
+    """The per-step table: the step index, then fixed-point floats."""
+    print(" ".join(f"{c:>12s}" if i else f"{c:>4s}" for i, c in enumerate(columns)))
+    for r in rows:
+        print(f"{r[0]:4d} " + " ".join(f"{v:12.6f}" for v in r[1:]))
+
+
+def write_csv(path: Path, columns: Sequence[str], rows: Sequence[tuple]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(columns)
+        w.writerows(rows)
+
+
+def print_failure(failure: GaitFailure | GaitFailureEvent) -> None:
+    if isinstance(failure, GaitFailure):
+        failure = GaitFailureEvent.from_failure(failure)
+    print(f"# the walker failed: {failure.kind}: {failure.reason}", file=sys.stderr)
+    print(f"# failure: {failure.kind} at t={failure.t:.6f} s step {failure.step_index}")
 
 
 def _rows(result) -> list[tuple]:
@@ -31,24 +77,70 @@ def _rows(result) -> list[tuple]:
              s.restored_energy, s.heel_strike_loss, s.x_plus[0], s.x_plus[2], s.x_plus[3]) for s in result.steps]
 
 
+def _header(cfg: WalkerConfig, x0: Sequence[float]) -> str:
+    return (f"# {cfg.build()[0].name} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} slope={cfg.slope:g} R={cfg.R:g}  "
+            f"x0={[float(v) for v in x0]}")
+
+
 def run(args: argparse.Namespace) -> int:
     cfg = walker_config(args)
+    if args.bag is not None:
+        return _run_bag(args, cfg)
+    if args.storage is not None or args.bag_version is not None:
+        raise ValueError("--storage and --bag-version need --bag DIR")
     model, law = cfg.build()
     x0 = args.x0 or list(cfg.initial_state) or DEFAULT_GUESSES[0]
     result = simulate(model, law, x0, args.steps, control_period=args.control_period, record=False)
     rows = _rows(result)
-    print(f"# {model.name} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} slope={cfg.slope:g} R={cfg.R:g}  "
-          f"x0={list(x0)}")
-    print(" ".join(f"{c:>12s}" if i else f"{c:>4s}" for i, c in enumerate(COLUMNS)))
-    for r in rows:
-        print(f"{r[0]:4d} " + " ".join(f"{v:12.6f}" for v in r[1:]))
+    print(_header(cfg, x0))
+    print_table(COLUMNS, rows)
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(COLUMNS)
-            w.writerows(rows)
+        write_csv(args.csv, COLUMNS, rows)
     if result.failure is not None:
-        print(f"# the walker failed: {result.failure}", file=sys.stderr)
-        print(f"# failure: {result.failure.kind.value} at t={result.failure.time:.6f} s step "
-              f"{result.failure.step_index}")
+        print_failure(result.failure)
+    return EXIT_OK
+
+
+class _StepStarts:
+    """Observer of the lockstep messages: time and post-impact state at the start of each step."""
+
+    def __init__(self) -> None:
+        self.starts: dict[int, tuple[float, tuple]] = {}
+
+    def __call__(self, msg: object) -> None:
+        if isinstance(msg, WalkerState) and not self.starts:
+            self.starts[msg.step_index] = (msg.t, tuple(msg.state))
+        elif isinstance(msg, HeelStrike):
+            self.starts[msg.step_index + 1] = (msg.t, tuple(msg.post_impact_state))
+
+
+def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
+    require_rosbags("--bag")
+    from ..bags import BagError, record_lockstep
+
+    changes: dict = {}
+    if args.control_period is not None:
+        changes["control_period"] = args.control_period
+    if args.x0:
+        changes["initial_state"] = tuple(args.x0)
+    cfg = cfg.with_changes(**changes)
+    starts = _StepStarts()
+    storage = args.storage or "mcap"
+    try:
+        metrics, failure = record_lockstep(args.bag, cfg, args.steps, storage=storage, version=args.bag_version,
+                                           observer=starts)
+    except BagError as err:
+        print(f"compass-walker: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    rows = [(m.step_index, starts.starts[m.step_index][0], m.period, m.step_length, m.com_advance, m.speed,
+             m.specific_resistance, m.restored_energy, m.heel_strike_loss,
+             *(starts.starts[m.step_index][1][i] for i in (0, 2, 3))) for m in metrics]
+    print(_header(cfg, starts.starts[0][1]))
+    version = args.bag_version or (9 if storage == "mcap" else 8)
+    print(f"# lockstep, control period {cfg.control_period:g} s; bag {args.bag} ({storage}, rosbag2 v{version})")
+    print_table(COLUMNS, rows)
+    if args.csv:
+        write_csv(args.csv, COLUMNS, rows)
+    if failure is not None:
+        print_failure(failure)
     return EXIT_OK

@@ -1,0 +1,157 @@
+"""Offline analysis of a bag: the per-step gait metrics recomputed from the recorded raw streams.
+
+The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in stamp order
+through :class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node
+and of the standalone runner. Torques come from ``/controller/torque`` (stamped with the state
+they answer); a bag without it falls back to ``/controller/commands``, each command taken as the
+answer to the last state logged before it. The configuration (model, parameters) comes from the
+bag's ``/walker/config`` unless one is given.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..components.analyzer import AnalyzerCore
+from ..components.messages import Command, GaitMetrics, HeelStrike, WalkerState
+from ..config import WalkerConfig, load_config
+from ..topics import CONTROLLER_COMMANDS, CONTROLLER_TORQUE, WALKER_CONFIG, WALKER_STATE, config_from_yaml, seconds
+from .data import BagData, GaitMetricsStream
+from .errors import BagContentError
+from .reader import load
+
+CONFIG_GIVEN = "given"
+"""``Replay.config_source`` when the caller passed the config (else the topic name)."""
+
+METRIC_FIELDS = ("period", "step_length", "com_advance", "speed", "specific_resistance",
+                 "restored_energy", "heel_strike_loss")
+"""The float fields of GaitMetrics compared by :func:`compare`."""
+
+
+@dataclass(frozen=True)
+class Replay:
+    """One bag analysed: the config and torques used and the recomputed per-step metrics.
+
+    ``torque_stamp_ns`` (N,) are the stamps of the states the ``torques`` (N, 2) answer.
+    """
+
+    config: WalkerConfig
+    config_source: str
+    torque_topic: str
+    torque_stamp_ns: np.ndarray
+    torques: np.ndarray
+    metrics: list[GaitMetrics]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Recomputed vs recorded ``/analyzer/gait_metrics``, matched by step index.
+
+    ``max_abs_diff`` is over :data:`METRIC_FIELDS` of the ``steps`` steps in both (0 where both
+    are equal, inf included; inf where only one is finite), at ``field`` of ``step_index``.
+    """
+
+    steps: int
+    max_abs_diff: float
+    field: str | None
+    step_index: int | None
+    only_recomputed: tuple[int, ...]
+    only_recorded: tuple[int, ...]
+
+
+def bag_config(data: BagData) -> WalkerConfig:
+    """The run's configuration from the bag's first ``/walker/config`` message."""
+    if not len(data.config):
+        raise BagContentError(data.path, f"holds no {WALKER_CONFIG.name} message (the run's configuration); "
+                                         "pass the config explicitly (compass-walker analyze --config FILE)")
+    try:
+        return config_from_yaml(data.config.data[0])
+    except ValueError as exc:
+        raise BagContentError(data.path, f"its {WALKER_CONFIG.name} is not a valid configuration: {exc}") from exc
+
+
+def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray]:
+    """(topic used, stamps (N,) of the states answered, torques (N, 2)).
+
+    ``/controller/torque`` if it has messages; else ``/controller/commands``, each command
+    aligned to the last ``/walker/state`` whose log time is not later than its own (commands
+    logged before any state are dropped).
+    """
+    if len(data.torques):
+        return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.u
+    if len(data.commands):
+        answered = np.searchsorted(data.state.log_time_ns, data.commands.log_time_ns, side="right") - 1
+        keep = answered >= 0
+        return CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.u[keep]
+    raise BagContentError(data.path, f"holds no torques ({CONTROLLER_TORQUE.name} or {CONTROLLER_COMMANDS.name})")
+
+
+def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
+    """Recompute the per-step metrics of a loaded bag (``config``: default the bag's own)."""
+    source = CONFIG_GIVEN if config is not None else WALKER_CONFIG.name
+    config = config if config is not None else bag_config(data)
+    st, hs = data.state, data.heel_strikes
+    if not len(st):
+        raise BagContentError(data.path, f"holds no {WALKER_STATE.name} messages: nothing to analyse")
+    topic, torque_ns, u = torque_samples(data)
+    # at equal stamps the lockstep loop sends a heel strike (ending a tick), then the state, then its torque
+    events = sorted([(t, 0, i) for i, t in enumerate(hs.stamp_ns.tolist())]
+                    + [(t, 1, i) for i, t in enumerate(st.stamp_ns.tolist())]
+                    + [(t, 2, i) for i, t in enumerate(torque_ns.tolist())])
+    state_rows = list(zip(st.step_index.tolist(), st.stance_leg.tolist(), st.x.tolist(), st.com.tolist(),
+                          st.com_velocity.tolist(), st.contact_x.tolist(), st.energy.tolist()))
+    strike_rows = list(zip(hs.step_index.tolist(), hs.previous_stance_leg.tolist(), hs.new_stance_leg.tolist(),
+                           hs.pre_impact_state.tolist(), hs.post_impact_state.tolist(), hs.contact_x.tolist(),
+                           hs.energy_lost.tolist()))
+    torques = u.tolist()
+    analyzer = AnalyzerCore(config)
+    for t_ns, kind, i in events:
+        t = seconds(t_ns)
+        if kind == 0:
+            step, prev, new, pre, post, contact, lost = strike_rows[i]
+            analyzer.on_heel_strike(HeelStrike(t, step, prev, new, tuple(pre), tuple(post), contact, lost))
+        elif kind == 1:
+            step, leg, x, com, dcom, contact, energy = state_rows[i]
+            analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
+        else:
+            analyzer.on_command(Command(t, (torques[i][0], torques[i][1])))
+    return Replay(config, source, topic, torque_ns, u, list(analyzer.metrics))
+
+
+def analyze(path: str | os.PathLike[str], config: WalkerConfig | str | os.PathLike[str] | None = None
+            ) -> list[GaitMetrics]:
+    """The per-step gait metrics of the bag at ``path``, recomputed from its raw streams.
+
+    ``config``: a :class:`WalkerConfig` or a params YAML path; default the bag's ``/walker/config``.
+    Raises a :class:`~compass_walker.bags.errors.BagError` naming the bag and the problem.
+    """
+    if config is not None and not isinstance(config, WalkerConfig):
+        config = load_config(Path(config))
+    return replay(load(path), config).metrics
+
+
+def _difference(a: float, b: float) -> float:
+    if a == b or (math.isnan(a) and math.isnan(b)):
+        return 0.0
+    d = abs(a - b)
+    return d if math.isfinite(d) else math.inf
+
+
+def compare(metrics: list[GaitMetrics], recorded: GaitMetricsStream) -> Comparison | None:
+    """Max difference between recomputed ``metrics`` and the recorded ones; None if none recorded."""
+    if not len(recorded):
+        return None
+    rows = {int(k): i for i, k in enumerate(recorded.step_index.tolist())}
+    ours = {m.step_index: m for m in metrics}
+    worst, where, at = 0.0, None, None
+    for step in sorted(ours.keys() & rows.keys()):
+        for name in METRIC_FIELDS:
+            d = _difference(getattr(ours[step], name), float(getattr(recorded, name)[rows[step]]))
+            if where is None or d > worst:
+                worst, where, at = d, name, step
+    return Comparison(len(ours.keys() & rows.keys()), worst, where, at,
+                      tuple(sorted(ours.keys() - rows.keys())), tuple(sorted(rows.keys() - ours.keys())))

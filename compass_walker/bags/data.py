@@ -1,0 +1,160 @@
+"""What :func:`compass_walker.bags.load` returns: one stream of numpy arrays per topic.
+
+Every stream has ``log_time_ns`` (int64, the bag's receive/write time), ``stamp_ns`` (int64, the
+message's header stamp; ``/clock``: its ``clock`` field; ``/controller/commands`` and
+``/walker/config`` have no header, so there it equals ``log_time_ns``) and
+``t = stamp_ns / 1e9`` (float64 seconds). Other arrays have one row per message, oldest first,
+and keep the ``.msg`` field names, except ``state.x`` (``WalkerState.state``), ``commands.u``
+(``Float64MultiArray.data``) and ``torques.u`` (``TorqueCommand.torque``). A topic absent from
+the bag gives an empty stream with the right trailing shapes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Stream:
+    """Timestamps common to every stream."""
+
+    log_time_ns: np.ndarray
+    stamp_ns: np.ndarray
+
+    @property
+    def t(self) -> np.ndarray:
+        """Message time in seconds (from ``stamp_ns``)."""
+        return self.stamp_ns / 1e9
+
+    def __len__(self) -> int:
+        return int(self.log_time_ns.shape[0])
+
+
+@dataclass(frozen=True)
+class JointStateStream(Stream):
+    """``/joint_states``: ``position``/``velocity``/``effort`` (N, J); NaN rows where empty."""
+
+    name: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+@dataclass(frozen=True)
+class WalkerStateStream(Stream):
+    """``/walker/state``: ``x`` (N, 4) = [theta1, theta2, dtheta1, dtheta2], CoM, energy."""
+
+    step_index: np.ndarray
+    stance_leg: np.ndarray
+    x: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    contact_x: np.ndarray
+    energy: np.ndarray
+
+
+@dataclass(frozen=True)
+class CommandStream(Stream):
+    """``/controller/commands``: ``u`` (N, 2) = [ankle u1, hip u2] (N m)."""
+
+    u: np.ndarray
+
+
+@dataclass(frozen=True)
+class TorqueStream(Stream):
+    """``/controller/torque``: ``u`` (N, 2) = [ankle u1, hip u2] (N m), stamped with their state's time."""
+
+    u: np.ndarray
+
+
+@dataclass(frozen=True)
+class ConfigStream(Stream):
+    """``/walker/config``: ``data``, the run's configuration as YAML text, one string per message."""
+
+    data: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class HeelStrikeStream(Stream):
+    """``/walker/heel_strike``: one row per impact."""
+
+    step_index: np.ndarray
+    previous_stance_leg: np.ndarray
+    new_stance_leg: np.ndarray
+    pre_impact_state: np.ndarray
+    post_impact_state: np.ndarray
+    contact_x: np.ndarray
+    energy_lost: np.ndarray
+
+
+@dataclass(frozen=True)
+class VirtualGravityStream(Stream):
+    """``/analyzer/virtual_gravity``: vectors (N, 2), coefficients (N,), ``singular`` (N,) bool."""
+
+    f_g: np.ndarray
+    f1: np.ndarray
+    f2: np.ndarray
+    p_f_g: np.ndarray
+    p_f1: np.ndarray
+    p_f2: np.ndarray
+    pf1: np.ndarray
+    pf2: np.ndarray
+    pfg: np.ndarray
+    p_f_g_perp_norm: np.ndarray
+    singular: np.ndarray
+
+
+@dataclass(frozen=True)
+class GaitMetricsStream(Stream):
+    """``/analyzer/gait_metrics``: one row per completed step."""
+
+    step_index: np.ndarray
+    period: np.ndarray
+    step_length: np.ndarray
+    com_advance: np.ndarray
+    speed: np.ndarray
+    specific_resistance: np.ndarray
+    restored_energy: np.ndarray
+    heel_strike_loss: np.ndarray
+
+
+@dataclass(frozen=True)
+class GaitFailureStream(Stream):
+    """``/walker/gait_failure``: ``kind``/``reason`` strings, ``state`` (N, 4)."""
+
+    step_index: np.ndarray
+    kind: tuple[str, ...]
+    reason: tuple[str, ...]
+    state: np.ndarray
+
+
+@dataclass(frozen=True)
+class ClockStream(Stream):
+    """``/clock``: ``stamp_ns`` is the published simulation time."""
+
+
+@dataclass(frozen=True)
+class BagData:
+    """A loaded bag: one stream per suite topic, plus what the bag held.
+
+    ``topics`` maps every topic in the bag (foreign ones too) to its message count.
+    ``definitions`` maps each suite topic present to where its message definitions came from:
+    ``'bag'`` (embedded in the bag) or ``'compass_walker'`` (the package's ``.msg`` files and
+    rosbags' standard types, used when the bag carries none for that topic).
+    """
+
+    path: Path
+    topics: dict[str, int]
+    definitions: dict[str, str]
+    config: ConfigStream
+    joint_states: JointStateStream
+    state: WalkerStateStream
+    commands: CommandStream
+    torques: TorqueStream
+    heel_strikes: HeelStrikeStream
+    virtual_gravity: VirtualGravityStream
+    gait_metrics: GaitMetricsStream
+    failures: GaitFailureStream
+    clock: ClockStream
