@@ -5,11 +5,12 @@ bag) plus the heel-strike times or indices into the descriptors of ``GaitMetrics
 
 Sampling error of :func:`step_metrics`, for samples dt apart and no samples at the impacts:
 
-* The step ends are not sampled. Each is reached from the nearest sample by one first-order
-  Taylor step of the dynamics (dx = [dtheta, ddtheta(x, u)] h, h <= dt): O(dt^2) state error, so
-  O(dt^2) errors in com_advance, restored_energy, step_length and heel_strike_loss. Exact
-  pre/post-impact states (``pre_impact_states``/``post_impact_states``, e.g. from HeelStrike
-  messages) make the ends exact.
+* The step ends are not sampled. Each end state is reached from the nearest sample by one Taylor
+  step of the dynamics under that sample's torque (angles to second, rates to first order, h < dt):
+  O(dt^2) errors in step_length and heel_strike_loss. com_advance, restored_energy and the work
+  are the samples' own values plus trapezoids over the two end pieces, whose torque is the
+  nearest sample's: O(dt^2). Exact pre/post-impact states (``pre_impact_states`` /
+  ``post_impact_states``, e.g. from HeelStrike messages) make the end states exact.
 * Heel-strike *times* give the exact period; with *indices* the impact time is the first-order
   root of theta1 + theta2 from the last pre-impact sample: O(dt^2).
 * The work integral of Eq. 29 is O(dt^2) (trapezoid) or O(dt^4) (Simpson) for a smooth
@@ -17,8 +18,8 @@ Sampling error of :func:`step_metrics`, for samples dt apart and no samples at t
   at every control tick: samples there should come in pairs at one time, old and new torque)
   the error is O(dt^2) per kink; a held-torque stream sampled once per tick with the new
   torque only is O(dt) (about dt/2 int |dtheta du/dt| dt).
-Measured on the Table I UVPDW gait (test_energy_analysis.py): dt = 10 ms gives relative errors
-below 1e-3 in period, speed and the specific resistance.
+Measured on the Table I UVPDW gait (test_energy_analysis.py): worst relative error over all the
+descriptors 7e-4 at dt = 10 ms and 2e-5 at dt = 1 ms, largest just after the impacts.
 """
 from __future__ import annotations
 
@@ -89,7 +90,7 @@ class StepMetrics:
     step_index: int
     t_end: float  # time of the heel strike ending the step (s)
     period: float  # s
-    step_length: float  # m
+    step_length: float  # m, next step's contact point at 0+ minus this one's (roll + jump)
     com_advance: float  # m
     speed: float  # m/s
     specific_resistance: float  # -
@@ -180,7 +181,8 @@ def step_metrics(model: CompassModel, t: Sequence[float], x: np.ndarray, u: np.n
         period = tb - ta
         out.append(StepMetrics(
             step_index=first_step_index + j, t_end=tb, period=period,
-            step_length=model.step_length(float(xb[0]), float(xb[1])), com_advance=dX,
+            step_length=float(model.contact_x(xb[:2]) - model.contact_x(xa[:2]))
+            + model.contact_jump(float(xb[0]), float(xb[1])), com_advance=dX,
             speed=dX / period if period > 0.0 else math.nan,
             specific_resistance=work / (p.M * p.g * dX) if dX > 0.0 else math.inf,
             restored_energy=float(E[1] - E[0]) + _end_pieces(power, ts),

@@ -138,8 +138,11 @@ def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[n
             raise NoGaitFound(f"Newton step singular at {_to_state(z)}") from exc
         dz *= min(1.0, 0.1 / max(float(np.max(np.abs(dz))), 1e-300))  # damp big steps
         z = z + dz
-        if not np.all(np.isfinite(z)) or abs(z[0]) > 1.2:
+        if not np.all(np.isfinite(z)):
             raise NoGaitFound("Newton iteration diverged")
+        if abs(z[0]) >= 1.5:
+            raise NoGaitFound(f"Newton left the physical range: |theta1+| = {abs(z[0]):.3f} >= 1.5 rad "
+                              "(legs nearly horizontal)")
         F_new = P(z) - z
         J += np.outer(F_new - F - J @ dz, dz) / float(dz @ dz)  # Broyden's good update
         F = F_new
@@ -179,4 +182,4 @@ def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[f
         assert isinstance(step, StepRecord)
         mult = np.linalg.eigvals(P.jacobian(z, rel=1e-7, central=False))
         return LimitCycle(np.array(_to_state(z)), step, mult, res, it)
-    raise NoGaitFound("; ".join(e.reason for e in errors), errors[-1].failure)
+    raise NoGaitFound("; ".join(e.reason for e in errors), errors[0].failure)

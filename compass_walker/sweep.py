@@ -2,7 +2,7 @@
 
 A :class:`Sweep` varies ``param`` over ``values`` for each of ``series_values`` of ``series_param``.
 Each series is walked in order with continuation (Newton from the previous point's fixed point,
-no settling, so unstable gaits are followed too), then extended backwards from its first gait
+no settling, so unstable gaits are followed too), then every gait region is extended backwards
 toward smaller values the same way. Where no gait is found the row has status ``'no_gait'`` and
 the reason (the failure kind and message), so the existence boundaries are data. Series run in
 parallel processes, one series per worker (continuation is sequential within a series).
@@ -62,8 +62,10 @@ class Sweep:
         object.__setattr__(self, "series_values", tuple(float(v) for v in self.series_values))
         if not self.values or not all(math.isfinite(v) for v in self.values):
             raise ValueError(f"values must be a non-empty list of finite numbers (got {self.values!r})")
-        if self.series_param is not None and (not self.series_values
-                                              or not all(math.isfinite(v) for v in self.series_values)):
+        if self.series_param is None:
+            if len(self.series_values) != 1 or not math.isnan(self.series_values[0]):
+                raise ValueError(f"series_values needs a series_param (got {self.series_values!r})")
+        elif not self.series_values or not all(math.isfinite(v) for v in self.series_values):
             raise ValueError(f"series_values must be finite numbers (got {self.series_values!r})")
         for s in self.series_values:  # every point must be a valid configuration
             for v in self.values:
@@ -291,6 +293,18 @@ def _drain(ticks: Any, tick: Callable[[], None] | None) -> None:
             tick()
 
 
+def group_series(rows: Sequence[SweepRow]) -> list[list[SweepRow]]:
+    """The rows split into their series (consecutive rows with one series value; NaN = no series)."""
+    groups: list[list[SweepRow]] = []
+    for r in rows:
+        last = groups[-1][0].series_value if groups else None
+        if last is not None and (last == r.series_value or (math.isnan(last) and math.isnan(r.series_value))):
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    return groups
+
+
 def summarize(rows: Sequence[SweepRow]) -> list[dict[str, Any]]:
     """Per series: the range of ``value`` with gaits, the stable range, and why the gaits end at each side.
 
@@ -299,8 +313,8 @@ def summarize(rows: Sequence[SweepRow]) -> list[dict[str, Any]]:
     ``failure_kind`` and ``reason`` say why the gaits stop; ``gaps`` lists no-gait values inside.
     """
     out = []
-    for s in dict.fromkeys(r.series_value for r in rows):
-        series = [r for r in rows if r.series_value == s]
+    for series in group_series(rows):
+        s = series[0].series_value
         ok = [i for i, r in enumerate(series) if r.ok]
         stable = [r.value for r in series if r.ok and r.stable]
         entry: dict[str, Any] = {"series_param": series[0].series_param, "series_value": s,

@@ -1,0 +1,27 @@
+"""``compass-walker figures``: regenerate the paper's figures (PNG) from the simulation."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..plots import FIGURES, Options, render
+from . import EXIT_OK
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("figures", help="regenerate the paper's figures as PNG files (needs matplotlib)")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--only", help=f"comma-separated subset of: {', '.join(FIGURES)}")
+    p.add_argument("--quick", action="store_true", help="coarse parameter sweeps (a few points per curve)")
+    p.add_argument("--jobs", type=int, help="worker processes for the sweeps (default: all cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    names = [n.strip() for n in args.only.split(",")] if args.only else list(FIGURES)
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
+    for path in render(args.out, names, Options(quick=args.quick, jobs=args.jobs, progress=not args.quiet)):
+        print(path)
+    return EXIT_OK

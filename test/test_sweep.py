@@ -1,0 +1,174 @@
+"""Parameter studies (Sec. 6): Figs. 13 and 15 on coarse grids, the sweep machinery and its CLI."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from compass_walker.cli import main
+from compass_walker.sweep import (
+    PAPER_PHIS,
+    Progress,
+    Sweep,
+    paper_sweep,
+    parse_values,
+    run_series,
+    run_sweep,
+    summarize,
+)
+
+GAMMAS = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0)
+
+
+def series(rows, value):
+    return [r for r in rows if r.series_value == value]
+
+
+@pytest.fixture(scope="module")
+def fig13_rows():
+    return run_sweep(paper_sweep(13, 11))  # R = 0, 0.1, ..., 1
+
+
+@pytest.fixture(scope="module")
+def fig15_rows():
+    return run_sweep(Sweep("gamma", GAMMAS, "phi", PAPER_PHIS))
+
+
+def test_fig13_speed_rises_with_R_and_with_phi_where_all_walk(fig13_rows):
+    for phi in PAPER_PHIS:
+        ok = [r for r in series(fig13_rows, phi) if r.ok]
+        assert len(ok) >= 4
+        assert np.all(np.diff([r.speed for r in ok]) > 0.0)
+    def speeds(R):
+        return [next(r.speed for r in series(fig13_rows, phi) if math.isclose(r.value, R)) for phi in PAPER_PHIS]
+    for R in (0.5, 0.6, 0.7):
+        v = speeds(R)
+        assert v[0] < v[1] < v[2]
+    v = speeds(0.4)  # near the lower end of phi = 0.03 (period diverging) the larger phi is slower
+    assert v[0] < v[2] < v[1]
+
+
+def test_fig13_specific_resistance_is_tan_phi_everywhere(fig13_rows):
+    """Eq. 31 with dXg > 0 throughout: |hip power| = hip power, so SR is its lower bound tan(phi)."""
+    for r in fig13_rows:
+        if r.ok:
+            assert r.specific_resistance == pytest.approx(math.tan(r.phi), rel=1e-6)
+            assert r.sr_lower_bound == pytest.approx(math.tan(r.phi), rel=1e-6)
+
+
+def test_fig13_gaits_end_at_both_sides_of_R_without_floquet_crossing(fig13_rows):
+    for s in summarize(fig13_rows):
+        rows = series(fig13_rows, s["series_value"])
+        assert s["below"] is not None and s["above"] is not None  # gaits end inside [0, 1] at both sides
+        assert not s["gaps"]
+        # the stance leg stalls before mid-stance (dtheta1 -> 0, sometimes with dthetaH -> 0 at once)
+        assert s["below"]["failure_kind"] in ("fell_backward", "singularity")
+        assert s["above"]["failure_kind"] in ("no_convergence", "singularity")
+        assert s["below"]["reason"] and s["above"]["reason"]
+        ok = [r for r in rows if r.ok]
+        assert all(r.stable and r.max_floquet < 1.0 for r in ok)  # no multiplier crosses 1 before the ends
+        assert s["first_gait"]["period"] > 1.2 * min(r.period for r in ok)  # the period diverges at small R
+        mid = next(r for r in ok if math.isclose(r.value, 0.5))
+        assert abs(s["last_gait"]["theta1_plus"]) > 1.5 * abs(mid.theta1_plus)  # the stride grows without bound
+
+
+def test_heel_strike_loss_ratio_falls_along_R_while_the_absolute_loss_rises(fig13_rows):
+    for phi in PAPER_PHIS:
+        ok = [r for r in series(fig13_rows, phi) if r.ok]
+        assert np.all(np.diff([r.heel_strike_loss_ratio for r in ok]) < 0.0)
+        assert np.all(np.diff([r.heel_strike_loss for r in ok]) > 0.0)  # = restored energy on the cycle
+        for r in ok:
+            assert r.heel_strike_loss == pytest.approx(r.restored_energy, rel=1e-8)
+
+
+def test_fig15_speed_falls_with_gamma_only_beyond_a_peak(fig15_rows):
+    peaks = {}
+    for phi in PAPER_PHIS:
+        ok = [r for r in series(fig15_rows, phi) if r.ok]
+        v = np.array([r.speed for r in ok])
+        g = np.array([r.value for r in ok])
+        k = int(np.argmax(v))
+        peaks[phi] = g[k]
+        assert k > 0  # rising at small gamma: not monotonic over the whole range
+        assert np.all(np.diff(v[:k + 1]) > 0.0) and np.all(np.diff(v[k:]) < 0.0)
+        assert all(r.specific_resistance == pytest.approx(math.tan(phi), rel=1e-6) for r in ok)
+        above = summarize(series(fig15_rows, phi))[0]["above"]
+        assert above is not None and above["failure_kind"] == "singularity"  # dthetaH -> 0 at large gamma
+    assert peaks[0.01] == 2.0 and peaks[0.02] == 1.0 and peaks[0.03] == 0.5
+
+
+def test_gamma_descriptors_do_not_depend_on_what_mass_is_held():
+    """Scaling all masses leaves Eq. 25, Eq. 27 and the impact unchanged: only energies scale with M."""
+    rows = {hold: run_series(Sweep("gamma", (4.0,), hold=hold), math.nan)[0] for hold in ("M", "m")}
+    a, b = rows["M"], rows["m"]
+    assert (a.mH + 2 * a.m, b.mH + 2 * b.m) == pytest.approx((20.0, 30.0))
+    for name in ("period", "speed", "step_length", "specific_resistance", "max_floquet", "heel_strike_loss_ratio"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), rel=1e-7)
+    assert b.restored_energy / a.restored_energy == pytest.approx(30.0 / 20.0, rel=1e-7)
+
+
+def test_sweep_settings():
+    spec = Sweep("a", (0.3, 0.7), "gamma", (1.0, 4.0))
+    p, phi, mu = spec.settings(4.0, 0.3)
+    assert (p.a, p.b, p.l) == pytest.approx((0.3, 0.7, 1.0))
+    assert (p.mH, p.m, p.M) == pytest.approx((40.0 / 3.0, 10.0 / 3.0, 20.0))
+    assert (phi, mu) == (0.01, 8.0)
+    p, phi, mu = Sweep("phi", (0.02,), "R", (0.3,)).settings(0.3, 0.02)
+    assert (p.R, phi) == (0.3, 0.02)
+    for bad in ({"param": "l"}, {"param": "R", "series_param": "R"}, {"param": "R", "hold": "x"},
+                {"param": "R", "values": ()}, {"param": "R", "values": (1.5,)}, {"param": "gamma", "values": (0.0,)}):
+        with pytest.raises(ValueError):
+            Sweep(**{"values": (0.5,), **bad})
+
+
+def test_continuation_is_followed_and_parallel_matches_serial():
+    spec = Sweep("R", (0.3, 0.5, 0.7), "phi", (0.01, 0.02))
+    serial, parallel = run_sweep(spec, jobs=1), run_sweep(spec, jobs=2)
+    assert [r.as_dict() for r in serial] == [r.as_dict() for r in parallel]
+    assert [(r.series_value, r.value) for r in serial] == [(s, v) for s in (0.01, 0.02) for v in (0.3, 0.5, 0.7)]
+
+
+def test_a_sweep_without_series():
+    rows = run_sweep(Sweep("phi", (0.01, 0.02)))
+    assert [r.series_param for r in rows] == ["", ""] and all(math.isnan(r.series_value) for r in rows)
+    (s,) = summarize(rows)
+    assert (s["n_gaits"], s["gait_min"], s["gait_max"], s["below"], s["above"]) == (2, 0.01, 0.02, None, None)
+
+
+def test_progress_bar_plain_text():
+    out = io.StringIO()
+    bar = Progress(20, "sweep R", stream=out, width=10)
+    for _ in range(20):
+        bar.advance()
+    lines = out.getvalue().splitlines()
+    assert lines[-1] == "sweep R [##########] 20/20"
+    assert len(lines) == 11  # not a terminal: one line per 10 %
+
+
+def test_parse_values():
+    assert parse_values("0:1:5") == (0.0, 0.25, 0.5, 0.75, 1.0)
+    assert parse_values("0.1,0.3") == (0.1, 0.3)
+    for bad in ("a,b", "0:1", "0:1:0"):
+        with pytest.raises(ValueError, match="values"):
+            parse_values(bad)
+
+
+def test_cli_sweep_writes_csv_and_json(tmp_path, capsys):
+    csv_path, json_path = tmp_path / "s.csv", tmp_path / "s.json"
+    code = main(["sweep", "--param", "R", "--values", "0,0.5", "--series", "phi", "--series-values", "0.01",
+                 "--jobs", "1", "--quiet", "--csv", str(csv_path), "--json", str(json_path)])
+    assert code == 0
+    rows = list(csv.DictReader(csv_path.open()))
+    assert [r["status"] for r in rows] == ["no_gait", "ok"]
+    assert rows[0]["failure_kind"] == "fell_backward" and rows[0]["reason"]
+    assert float(rows[1]["speed"]) == pytest.approx(0.7225, abs=1e-4)  # Table I gait
+    doc = json.loads(json_path.read_text())
+    assert doc["sweep"]["param"] == "R" and len(doc["rows"]) == 2 and doc["summary"][0]["gait_min"] == 0.5
+    assert doc["rows"][0]["speed"] is None  # NaN written as null
+    assert "no gait at R = 0: fell_backward" in capsys.readouterr().out
+    assert main(["sweep", "--param", "R", "--values", "x"]) == 2
+    assert main(["sweep", "--param", "R", "--values", "0.5", "--series", "phi"]) == 2
