@@ -58,8 +58,8 @@ class CompassModel:
 
     # ---- kernel shared by the float and the array paths -------------------------------------
     def _make_terms(self):
-        """Closure (s1, c1, s2, c2, sH, cH, d1, d2) -> (M11, M12, M22, h1, h2), where h = C dtheta + g(theta):
-        Sec. 4.1 with R -> R_dyn, gravity rotated by the slope (g = M g Jg^T [-sin, cos])."""
+        """Closure (s1, c1, s2, c2, sH, cH, d1, d2) -> (M11, M12, M22, C11, C12, C21, g1, g2): the terms
+        of Sec. 4.1 with R -> R_dyn (C22 = 0), gravity rotated by the slope (g = M g Jg^T [-sin, cos])."""
         p, R = self.params, self.R_dyn
         m, mH, a, l, b = p.m, p.mH, p.a, p.l, p.b
         M = mH + 2.0 * m
@@ -69,19 +69,18 @@ class CompassModel:
         A1 = 2.0 * R * (m * (a - R) + (mH + m) * (l - R))
         mbR, mbl = m * b * R, m * b * (l - R)
         M22 = m * b * b
-        C11 = -0.5 * A1
         G1, G1c, G1s, G2c, G2s = -(K1 - M * R) * cg, -(K1 - M * R) * sg, -M * R * sg, K2 * cg, K2 * sg
 
         def terms(s1, c1, s2, c2, sH, cH, d1, d2):
-            M11 = A0 + A1 * c1
-            M12 = -mbR * c2 - mbl * cH
-            h1 = C11 * s1 * d1 * d1 + (mbR * s2 - mbl * sH) * d2 * d2 + G1 * s1 + G1c * c1 + G1s
-            h2 = mbl * sH * d1 * d1 + G2c * s2 + G2s * c2
-            return M11, M12, M22, h1, h2
+            return (A0 + A1 * c1, -mbR * c2 - mbl * cH, M22,
+                    -0.5 * A1 * d1 * s1, (mbR * s2 - mbl * sH) * d2, mbl * d1 * sH,
+                    G1 * s1 + G1c * c1 + G1s, G2c * s2 + G2s * c2)
         return terms
 
     def _terms(self, s1, c1, s2, c2, sH, cH, d1, d2):
-        return self._kernel(s1, c1, s2, c2, sH, cH, d1, d2)
+        """M11, M12, M22 and the bias h = C dtheta + g (Eqs. 1, 25)."""
+        M11, M12, M22, C11, C12, C21, g1, g2 = self._kernel(s1, c1, s2, c2, sH, cH, d1, d2)
+        return M11, M12, M22, C11 * d1 + C12 * d2 + g1, C21 * d1 + g2
 
     # ---- float hot path ----------------------------------------------------------------------
     def accel(self, t1: float, t2: float, d1: float, d2: float, u1: float, u2: float) -> tuple[float, float]:
@@ -94,9 +93,9 @@ class CompassModel:
 
         def accel(t1, t2, d1, d2, u1, u2):
             s1, c1, s2, c2 = sin(t1), cos(t1), sin(t2), cos(t2)
-            M11, M12, M22, h1, h2 = terms(s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2, d1, d2)
-            r1 = u1 + u2 - h1
-            r2 = -u2 - h2
+            M11, M12, M22, C11, C12, C21, g1, g2 = terms(s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2, d1, d2)
+            r1 = u1 + u2 - C11 * d1 - C12 * d2 - g1
+            r2 = -u2 - C21 * d1 - g2
             det = M11 * M22 - M12 * M12
             return (M22 * r1 - M12 * r2) / det, (M11 * r2 - M12 * r1) / det
         return accel
@@ -131,6 +130,14 @@ class CompassModel:
         s1, c1, s2, c2, sH, cH = self._trig(x[..., :2])
         *_, h1, h2 = self._terms(s1, c1, s2, c2, sH, cH, x[..., 2], x[..., 3])
         return np.stack(np.broadcast_arrays(h1, h2), -1)
+
+    def coriolis_matrix(self, x: np.ndarray) -> np.ndarray:
+        """C(theta, dtheta) of Sec. 4.1 ([[C11, C12], [C21, 0]]), shape (..., 2, 2)."""
+        x = np.asarray(x, dtype=float)
+        s1, c1, s2, c2, sH, cH = self._trig(x[..., :2])
+        _, _, _, C11, C12, C21, _, _ = self._kernel(s1, c1, s2, c2, sH, cH, x[..., 2], x[..., 3])
+        C11, C12, C21 = np.broadcast_arrays(C11, C12, C21)
+        return np.stack([np.stack([C11, C12], -1), np.stack([C21, np.zeros_like(C21)], -1)], -2)
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Gravity vector g(theta) = dP/dtheta, shape (..., 2)."""
@@ -170,8 +177,8 @@ class CompassModel:
         return X, Z, jx1 * d1 + jx2 * d2, jz1 * d1 + jz2 * d2, self._energy_f(t1, t2, d1, d2, X, Z)
 
     def _energy_f(self, t1: float, t2: float, d1: float, d2: float, X: float, Z: float) -> float:
-        M11, M12, M22, _, _ = self._kernel(math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2),
-                                           math.sin(t1 - t2), math.cos(t1 - t2), 0.0, 0.0)
+        M11, M12, M22, *_ = self._kernel(math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2),
+                                         math.sin(t1 - t2), math.cos(t1 - t2), 0.0, 0.0)
         p = self.params
         kin = 0.5 * (M11 * d1 * d1 + 2.0 * M12 * d1 * d2 + M22 * d2 * d2)
         return kin + p.M * p.g * (Z * math.cos(self.slope) - X * math.sin(self.slope))
@@ -291,6 +298,11 @@ class LinearizedModel(CompassModel):
         """Constant M0 (Eq. 33), broadcast to the shape of q."""
         q = np.asarray(q, dtype=float)
         return np.broadcast_to(self.M0, q.shape[:-1] + (2, 2)).copy()
+
+    def coriolis_matrix(self, x: np.ndarray) -> np.ndarray:
+        """Zero: the linearisation of C dtheta about the equilibrium vanishes (Sec. 5.1)."""
+        x = np.asarray(x, dtype=float)
+        return np.zeros(x.shape[:-1] + (2, 2))
 
     def bias(self, x: np.ndarray) -> np.ndarray:
         """G0 theta (Eq. 41; the linearised C dtheta is zero)."""
