@@ -19,7 +19,9 @@ Launch the compass walker simulator, controller and analyzer with one parameter 
     ros2 launch compass_walker walker.launch.py params_file:=/path/to/ctr_mu8.yaml
 
 The parameter file (ROS format, ``/**: ros__parameters: ...``) is passed to all
-three nodes; the default is the package's ``config/uvpdw.yaml`` (Fig. 8).
+three nodes; the default is the package's ``config/uvpdw.yaml`` (Fig. 8).  The
+simulator waits for two ``/walker/state`` subscribers (controller and analyzer)
+before the first state, unless the file sets ``wait_for_subscribers``.
 """
 
 import os
@@ -46,12 +48,13 @@ def generate_launch_description():
             description='ROS 2 parameter YAML applied to every node'),
     ]
     for name in NODES:
+        defaults = [{'wait_for_subscribers': len(NODES) - 1}] if name == 'simulator' else []
         actions.append(Node(
             package=PACKAGE,
             executable=name,
             name=name,
             output='screen',
             emulate_tty=True,
-            parameters=[params_file],
+            parameters=defaults + [params_file],  # later entries win: the file overrides
         ))
     return LaunchDescription(actions)

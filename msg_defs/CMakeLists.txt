@@ -9,17 +9,18 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 
-# Every msg/*.msg is an interface (CONFIGURE_DEPENDS: a new file re-runs the
-# configure step on the next build).  The same files are also shipped as
-# package data of the Python package compass_walker (compass_walker/msg/*.msg,
-# mapped by ../setup.py), where the rosbag2 writer reads them: msg/ is the
-# single source of truth.
-file(GLOB msg_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
-  "${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg")
-list(SORT msg_files)
+# Every msg/*.msg and srv/*.srv is an interface (CONFIGURE_DEPENDS: a new file
+# re-runs the configure step on the next build).  The .msg files are also
+# shipped as package data of the Python package compass_walker
+# (compass_walker/msg/*.msg, mapped by ../setup.py), where the rosbag2 writer
+# reads them: msg/ is the single source of truth.
+file(GLOB interface_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg"
+  "${CMAKE_CURRENT_SOURCE_DIR}/srv/*.srv")
+list(SORT interface_files)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
-  ${msg_files}
+  ${interface_files}
   DEPENDENCIES std_msgs
 )
 

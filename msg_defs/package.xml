@@ -4,8 +4,9 @@
   <name>compass_walker_msgs</name>
   <version>0.1.0</version>
   <description>
-    Message definitions of the compass_walker suite: walker state, heel-strike events,
-    per-step gait metrics, generalised virtual gravity and typed gait failures.
+    Message and service definitions of the compass_walker suite: walker state, heel-strike
+    events, lockstep torque commands, per-step gait metrics, generalised virtual gravity,
+    typed gait failures, and the simulator's reset service.
   </description>
   <maintainer email="compass-walker@example.org">compass_walker maintainers</maintainer>
   <license>Apache-2.0</license>

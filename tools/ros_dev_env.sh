@@ -59,6 +59,7 @@ setuptools==65.5.0
 ros-jazzy-rclpy==7.1.6
 ros-jazzy-rmw-fastrtps-cpp==8.4.3
 ros-jazzy-std-msgs==5.3.6
+ros-jazzy-std-srvs==5.3.6
 ros-jazzy-sensor-msgs==5.3.6
 ros-jazzy-rosgraph-msgs==2.0.3
 ros-jazzy-builtin-interfaces==2.0.3
@@ -292,6 +293,7 @@ ros-jazzy-rosidl-typesupport-introspection-c==4.6.6
 ros-jazzy-rosidl-typesupport-introspection-cpp==4.6.6
 ros-jazzy-sensor-msgs==5.3.6
 ros-jazzy-std-msgs==5.3.6
+ros-jazzy-std-srvs==5.3.6
 ros-libyaml-vendor==1.6.3
 ros-lifecycle-msgs==2.0.3
 ros-python-cmake-module==0.11.1
@@ -341,6 +343,7 @@ ros-sensor-msgs==5.3.6
 ros-service-msgs==2.0.3
 ros-spdlog-vendor==1.6.1
 ros-std-msgs==5.3.6
+ros-std-srvs==5.3.6
 ros-tracetools==8.2.4
 ros-type-description-interfaces==2.0.3
 ros-unique-identifier-msgs==2.5.0
@@ -420,7 +423,7 @@ else
     grep -v "is ignored: it is neither a file nor a directory" "$VENV/pip_install.log" | tail -n 40 >&2 || true
     die "pip install failed (full log: $VENV/pip_install.log)"
   fi
-  "$VPY" -c 'import rclpy, catkin_pkg, colcon_core, numpy, scipy, yaml, rosbags, pytest' \
+  "$VPY" -c 'import rclpy, std_srvs.srv, catkin_pkg, colcon_core, numpy, scipy, yaml, rosbags, pytest' \
     || die "pip install did not give a working environment"
   echo "$pins_hash" > "$STAMPS/pip"
 fi
@@ -568,12 +571,14 @@ if [ "${COMPASS_ROS_SKIP_BUILD:-0}" != 1 ]; then
 import os
 import rclpy
 from compass_walker_msgs.msg import WalkerState
+from compass_walker_msgs.srv import Reset
 import compass_walker
 from compass_walker.interfaces import message_definitions
 
 exe = os.path.join(os.environ['COMPASS_ROS_INSTALL'], 'compass_walker', 'lib', 'compass_walker')
 print('  rclpy', rclpy.__file__)
 print('  WalkerState fields', ', '.join(WalkerState.get_fields_and_field_types()))
+print('  Reset request fields', ', '.join(Reset.Request.get_fields_and_field_types()))
 print('  compass_walker', compass_walker.__file__)
 print('  message definitions', ', '.join(sorted(message_definitions())))
 print('  executables in', exe + ':', ', '.join(sorted(os.listdir(exe))))

@@ -127,6 +127,10 @@ def start_process(tmp_path, request):
     started = []
 
     def _start(name, cmd, env=None):
+        base, n = name, 1
+        while any(p.name == name for p in started):  # e.g. a restarted node: its own log
+            n += 1
+            name = f'{base}_{n}'
         log_dir = tmp_path / f'{name}_ros_log'
         log_dir.mkdir(exist_ok=True)
         proc_env = ros_harness.node_env(log_dir)

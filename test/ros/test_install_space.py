@@ -53,7 +53,8 @@ def test_package_metadata_and_index(install_prefix, msg_install_prefix):
     assert pkg.name == PACKAGE
     assert pkg.get_build_type() == 'ament_python'
     deps = {d.name for d in pkg.exec_depends}
-    assert {'rclpy', 'std_msgs', 'sensor_msgs', 'rosgraph_msgs', MSG_PACKAGE} <= deps
+    assert {'rclpy', 'std_msgs', 'sensor_msgs', 'rosgraph_msgs', 'rcl_interfaces', 'std_srvs',
+            MSG_PACKAGE} <= deps
 
     index = install_prefix / 'share' / 'ament_index' / 'resource_index' / 'packages'
     assert (index / PACKAGE).is_file()
@@ -69,6 +70,9 @@ def test_package_metadata_and_index(install_prefix, msg_install_prefix):
                   / 'rosidl_interfaces' / MSG_PACKAGE).read_text().split()
     expected = sorted(f'msg/{p.name}' for p in (REPO / 'msg_defs' / 'msg').glob('*.msg'))
     assert sorted(i for i in interfaces if i.endswith('.msg')) == expected
+    expected = sorted(f'srv/{p.name}' for p in (REPO / 'msg_defs' / 'srv').glob('*.srv'))
+    assert expected == ['srv/Reset.srv']
+    assert sorted(i for i in interfaces if i.endswith('.srv')) == expected
 
 
 def _msg_fields(text):
@@ -89,6 +93,18 @@ def test_generated_python_types_match_msg_files():
         cls = getattr(module, path.stem)
         fields = _msg_fields(path.read_text())
         assert list(cls.get_fields_and_field_types()) == list(fields), path.name
+
+
+def test_generated_service_types_match_srv_files():
+    import importlib
+
+    module = importlib.import_module(f'{MSG_PACKAGE}.srv')
+    for path in sorted((REPO / 'msg_defs' / 'srv').glob('*.srv')):
+        request_text, response_text = path.read_text().split('\n---\n')
+        cls = getattr(module, path.stem)
+        assert list(cls.Request.get_fields_and_field_types()) == list(_msg_fields(request_text))
+        assert list(cls.Response.get_fields_and_field_types()) == list(
+            _msg_fields(response_text))
 
 
 def test_installed_package_exposes_the_same_msg_definitions(install_prefix):
