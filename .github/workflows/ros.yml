@@ -36,6 +36,12 @@ jobs:
       - uses: ros-tooling/setup-ros@v0.7
         with:
           required-ros-distributions: ${{ matrix.ros_distro }}
+      # The recorder node and the bag tests need rosbags (pure Python, PyPI only:
+      # no rosdep key is known for it, so it is not in package.xml).
+      - name: pip install rosbags
+        run: |
+          sudo python3 -m pip install rosbags \
+            || sudo python3 -m pip install --break-system-packages rosbags
       - uses: ros-tooling/action-ros-ci@v0.4
         with:
           target-ros2-distro: ${{ matrix.ros_distro }}

@@ -1,0 +1,185 @@
+# Copyright 2026 compass_walker maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Component dataclasses <-> rclpy messages, and the QoS of the suite's topics.
+
+Outbound there is no conversion of values here: compass_walker.topics.to_fields
+turns a component message into ``(topic, fields)`` (the same dicts the bag
+writer stores) and ``fill`` only copies those fields onto the rclpy message
+of the topic's type.  Inbound, ``*_from_msg`` read the three streams the
+controller and the analyzer consume back into component dataclasses, with
+``t = stamp_ns / 1e9``.
+"""
+
+import importlib
+import re
+
+from compass_walker.components.messages import Command, HeelStrike, WalkerState
+from compass_walker.topics import NS_PER_S, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+STREAM_DEPTH = 5000
+"""History depth of the streamed topics, publishers and subscriptions alike.
+
+Reliable delivery only holds while a subscriber lags less than this many
+messages: deep enough for the analyzer or the recorder to fall seconds behind
+the lockstep loop under CPU load without losing a sample.
+"""
+
+STREAM_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+_TOPIC = {topic.name: topic for topic in TOPICS}
+_SEQUENCE = re.compile(r'^sequence<(\w+)/(\w+)(?:, \d+)?>$')
+_CLASSES = {}
+
+
+def qos(topic_name):
+    """Return the QoS of a suite topic: latched (transient local, depth 1) or streamed."""
+    return LATCHED_QOS if _TOPIC[topic_name].latched else STREAM_QOS
+
+
+def message_class(msgtype):
+    """Return the rclpy class of ``'pkg/msg/Name'`` (``'pkg/Name'`` also accepted)."""
+    cls = _CLASSES.get(msgtype)
+    if cls is None:
+        parts = msgtype.split('/')
+        package, name = parts[0], parts[-1]
+        kind = parts[1] if len(parts) == 3 else 'msg'
+        cls = getattr(importlib.import_module(f'{package}.{kind}'), name)
+        _CLASSES[msgtype] = cls
+    return cls
+
+
+def topic_class(topic_name):
+    """Return the rclpy message class of a suite topic."""
+    return message_class(TOPIC_TYPES[topic_name])
+
+
+def fill(msg, fields):
+    """Copy ``fields`` (nested dicts, lists, scalars) onto the rclpy message ``msg``."""
+    types = msg.get_fields_and_field_types()
+    for name, value in fields.items():
+        if isinstance(value, dict):
+            fill(getattr(msg, name), value)
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            match = _SEQUENCE.match(types[name])
+            cls = message_class(f'{match.group(1)}/msg/{match.group(2)}')
+            setattr(msg, name, [fill(cls(), item) for item in value])
+        else:
+            setattr(msg, name, value)
+    return msg
+
+
+def to_messages(component_msg):
+    """Return ``[(topic, rclpy message), ...]`` for a component message, in publishing order."""
+    return [(topic, fill(topic_class(topic)(), fields))
+            for topic, fields in to_fields(component_msg)]
+
+
+class Outputs:
+    """Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs."""
+
+    def __init__(self, node, topics):
+        self.publishers = {
+            topic.name: node.create_publisher(topic_class(topic.name), topic.name,
+                                              qos(topic.name))
+            for topic in topics}
+
+    def publish(self, component_msg):
+        """Publish a component message on those of its topics this node publishes."""
+        for topic, fields in to_fields(component_msg):
+            publisher = self.publishers.get(topic)
+            if publisher is not None:
+                publisher.publish(fill(topic_class(topic)(), fields))
+
+    def publish_fields(self, topic, fields):
+        """Publish ``fields`` (already in message form) on ``topic``."""
+        self.publishers[topic].publish(fill(topic_class(topic)(), fields))
+
+
+def matched_publishers(node, subscription, topic):
+    """Return the publishers matched with ``subscription`` (graph count where rclpy lacks it)."""
+    count = getattr(subscription, 'get_publisher_count', None)
+    return count() if count is not None else node.count_publishers(topic)
+
+
+class StateGate:
+    """
+    Subscribe a node to /walker/state once its other streams have a matched publisher.
+
+    The simulator waits for its /walker/state subscribers before the first state
+    (``wait_for_subscribers``), so a node gated like this is connected to the
+    controller and the simulator when the run starts, and misses nothing.
+    """
+
+    def __init__(self, node, callback, needed, enabled=True, raw=False):
+        self.node, self.callback, self.needed, self.raw = node, callback, needed, raw
+        self.subscription = None
+        if enabled:
+            from rclpy.clock import Clock, ClockType
+            self.timer = node.create_timer(0.02, self._check,
+                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self.timer = None
+            self._subscribe()
+
+    def _check(self):
+        if all(matched_publishers(self.node, sub, topic) for topic, sub in self.needed):
+            self.timer.cancel()
+            self._subscribe()
+
+    def _subscribe(self):
+        topic = WALKER_STATE.name
+        self.subscription = self.node.create_subscription(
+            topic_class(topic), topic, self.callback, qos(topic), raw=self.raw)
+        if self.timer is not None:
+            self.node.get_logger().info(
+                f'{", ".join(t for t, _ in self.needed)} connected: subscribed to {topic}')
+
+
+def stamp_to_ns(stamp):
+    """Return a builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def _vector(values):
+    return tuple(float(v) for v in values)
+
+
+def state_from_msg(msg):
+    """Return the WalkerState dataclass of a compass_walker_msgs/WalkerState."""
+    return WalkerState(
+        stamp_to_ns(msg.header.stamp) / 1e9, int(msg.step_index), int(msg.stance_leg),
+        _vector(msg.state), _vector(msg.com), _vector(msg.com_velocity),
+        float(msg.contact_x), float(msg.energy))
+
+
+def heel_strike_from_msg(msg):
+    """Return the HeelStrike dataclass of a compass_walker_msgs/HeelStrike."""
+    return HeelStrike(
+        stamp_to_ns(msg.header.stamp) / 1e9, int(msg.step_index),
+        int(msg.previous_stance_leg), int(msg.new_stance_leg),
+        _vector(msg.pre_impact_state), _vector(msg.post_impact_state),
+        float(msg.contact_x), float(msg.energy_lost))
+
+
+def command_from_msg(msg):
+    """Return the Command dataclass of a compass_walker_msgs/TorqueCommand (unvalidated)."""
+    return Command(stamp_to_ns(msg.header.stamp) / 1e9, _vector(msg.torque))

@@ -1,0 +1,131 @@
+# Copyright 2026 compass_walker maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The simulator's services, falls and controller singularities, on the real nodes.
+
+``~/pause`` and ``~/resume`` (std_srvs/Trigger) hold and continue the run;
+``~/reset`` (compass_walker_msgs/Reset) restarts at t = 0 from a given state
+or, empty, from the limit cycle, and refuses a malformed state.  A fall and a
+singularity of the law are published as GaitFailure; the nodes keep running,
+waiting for a reset.  Free-running at ``real_time_factor: 1`` walks at the
+pace of the wall clock.
+"""
+
+import time
+
+import compass_walker
+from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, WALKER_STATE
+from compass_walker_msgs.srv import Reset
+import pytest
+from std_srvs.srv import Trigger
+from walker_suite import call_service, Collector, config, limit_cycle_errors, spin_for
+from walker_suite import start_suite, wait_for_metrics
+
+DT = 0.004
+FALLS = [-0.3, 0.3, 0.5, 0.1]      # too slow: the stance leg stops, fell_backward at t = 0.184 s
+SINGULAR = [-0.3, 0.3, 1.0, 1.0]   # dthetaH = 0: UVPDW's hip torque is singular at once
+
+
+def _t(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def _reset(ros_node, state=()):
+    request = Reset.Request()
+    request.state = [float(v) for v in state]
+    return call_service(ros_node, Reset, '/simulator/reset', request)
+
+
+def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_client):
+    collector = Collector(ros_node, WALKER_STATE.name, GAIT_FAILURE.name)
+    procs = start_suite(start_node, {'control_period': DT}, own_subscribers=1,
+                        collector=collector, ros_node=ros_node)
+    states, failures = collector[WALKER_STATE.name], collector[GAIT_FAILURE.name]
+    ros_node.spin_until(lambda: states and _t(states[-1]) > 0.2, 30, 'walking')
+
+    # pause / resume
+    assert call_service(ros_node, Trigger, '/simulator/pause').message.startswith('paused at')
+    spin_for(ros_node, 0.2)
+    held = len(states)
+    spin_for(ros_node, 0.5)
+    assert len(states) == held
+    assert call_service(ros_node, Trigger, '/simulator/resume').success
+    ros_node.spin_until(lambda: len(states) > held + 10, 10, 'states after resume')
+
+    # runtime pacing: real_time_factor takes effect at once, both ways
+    params = param_client('simulator')
+    assert params.set_values(real_time_factor=0.5) == {'real_time_factor': (True, '')}
+    spin_for(ros_node, 0.2)
+    before, t_before = len(states), _t(states[-1])
+    spin_for(ros_node, 1.0)
+    assert 0.25 < _t(states[-1]) - t_before < 0.75, (t_before, _t(states[-1]))
+    assert params.set_values(real_time_factor=0.0) == {'real_time_factor': (True, '')}
+    ros_node.spin_until(lambda: len(states) > before + 300, 10, 'full speed again')
+    successful, reason = params.set_values(phi=0.02)['phi']
+    assert not successful and 'read-only' in reason  # the controller's phi is the one that acts
+    held = len(states)
+
+    # a malformed reset is refused and changes nothing
+    refused = _reset(ros_node, [1.0, 2.0, 3.0])
+    assert not refused.success and '4 finite numbers' in refused.message
+    ros_node.spin_until(lambda: len(states) > held + 50, 10, 'the run going on')
+
+    # reset into a fall: published, logged, the simulator holds and waits
+    assert _reset(ros_node, FALLS).success
+    ros_node.spin_until(lambda: failures, 10, 'a gait failure')
+    assert failures[-1].kind == 'fell_backward'
+    assert failures[-1].header.stamp.sec == 0 and 0.18 < _t(failures[-1]) < 0.19
+    restart = max(i for i, s in enumerate(states) if _t(s) == 0.0)
+    assert list(states[restart].state) == FALLS
+    spin_for(ros_node, 0.5)
+    assert _t(states[-1]) < 0.2  # no state after the fall's
+    assert 'the walker fell at t = 0.18' in procs['simulator'].log()
+
+    # reset into a singular state of the law: the controller reports it, no torque
+    assert _reset(ros_node, SINGULAR).success
+    ros_node.spin_until(lambda: failures[-1].kind == 'singularity', 10, 'a singularity')
+    assert 'dthetaH' in failures[-1].reason and _t(failures[-1]) == 0.0
+    procs['simulator'].wait_for_log('the controller reported a gait failure at t = 0.000000 s: '
+                                    'singularity', timeout=10)
+    spin_for(ros_node, 0.3)
+    assert _t(states[-1]) == 0.0
+
+    # reset to the limit cycle: walking again, from its fixed point
+    assert _reset(ros_node).success
+    limit_cycle = compass_walker.find_limit_cycle(*config(DT).build())
+    ros_node.spin_until(lambda: _t(states[-1]) > 0.9, 20, 'walking after the reset')
+    restart = max(i for i, s in enumerate(states) if _t(s) == 0.0)
+    assert list(states[restart].state) == pytest.approx(list(limit_cycle.fixed_point), abs=1e-9)
+    assert states[-1].step_index >= 1
+    for name, proc in procs.items():
+        assert proc.stop() == 0, (name, proc.log())
+
+
+def test_free_running_at_real_time(start_node, ros_node):
+    collector = Collector(ros_node, WALKER_STATE.name, GAIT_METRICS.name)
+    procs = start_suite(start_node, {'control_period': DT, 'steps': 2, 'lockstep': False,
+                                     'real_time_factor': 1.0},
+                        own_subscribers=1, collector=collector, ros_node=ros_node)
+    states = collector[WALKER_STATE.name]
+    ros_node.spin_until(lambda: states, 30, 'the first state')
+    started = time.monotonic()
+    ours = wait_for_metrics(ros_node, collector, 2, procs)
+    elapsed = time.monotonic() - started
+    simulated = ours[0]['period'] + ours[1]['period']
+    assert 0.8 * simulated < elapsed < 1.5 * simulated, (elapsed, simulated)
+    assert 'free-running, real-time factor 1' in procs['simulator'].log()
+    limit_cycle = compass_walker.find_limit_cycle(*config(DT).build())
+    errors = limit_cycle_errors(ours, limit_cycle)
+    assert max(max(v) for v in errors.values()) < 0.01, errors  # it walks the same gait
