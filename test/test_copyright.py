@@ -20,22 +20,11 @@ the ROS 2 Jazzy wheels used on machines without ROS: there is no
 ament_copyright wheel); the files checked are those of test_flake8.py.
 """
 
-from pathlib import Path
-
+from ament_scope import ros_layer_paths
 import pytest
 
 # Module level, so that the ament pytest markers are only used where registered.
 ament_main = pytest.importorskip('ament_copyright.main', reason='ament_copyright is not installed')
-
-ROOT = Path(__file__).resolve().parents[1]
-ROS_LAYER = [
-    'setup.py', 'launch', 'test/ros', 'test/test_copyright.py', 'test/test_flake8.py',
-    'test/test_pep257.py', 'compass_walker/interfaces.py', 'compass_walker/ros',
-]
-
-
-def ros_layer_paths():
-    return [str(ROOT / p) for p in ROS_LAYER if (ROOT / p).exists()]
 
 
 @pytest.mark.copyright
