@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze")
@@ -13,16 +14,11 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="compass-walker", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="compass-walker", description=(
+        "Compass-like biped walkers: limit cycles, simulation, parameter studies, figures, bag analysis."))
     sub = parser.add_subparsers(dest="command", required=True)
     for name in SUBCOMMANDS:
-        try:
-            module = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            continue  # subcommand not installed in this build
-        module.add_parser(sub)
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
     return parser
 
 
@@ -34,4 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # validated bad input from the library
         print(f"compass-walker: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:  # output piped into e.g. `head`: not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
 
