@@ -45,6 +45,68 @@ def validate_command(u: Sequence[float]) -> tuple[float, float]:
     return values[0], values[1]
 
 
+def ticks(n: int) -> str:
+    """``n`` ticks, in words: '1 tick', '3 ticks'."""
+    return f"{n} tick" if n == 1 else f"{n} ticks"
+
+
+class LatestCommand:
+    """Free-running zero-order hold: the newest valid command, and how late it was at each tick.
+
+    A stamped command (TorqueCommand) replaces the held one unless it is older; once one has
+    arrived, unstamped commands (/controller/commands) are ignored, since their age is unknown.
+    ``take`` counts a tick as late when the held command was stamped for an earlier tick, or
+    when no command has arrived yet; a tick holding an unstamped command is never counted late.
+    """
+
+    def __init__(self, dt: float) -> None:
+        self.dt_ns = round(dt * 1e9)
+        self.u: tuple[float, float] = (0.0, 0.0)
+        self.t_ns: int | None = None    # stamp of the held command; None: unstamped or none yet
+        self.unstamped = False
+        self.ticks = self.late_ticks = self.uncommanded_ticks = self.max_age = 0
+
+    def offer(self, t_ns: int, u: tuple[float, float], now_ns: int) -> bool:
+        """A stamped command at simulation time ``now_ns``; False if older than the held one.
+
+        Raises ValueError for a stamp ahead of the simulation (no state of that time exists)."""
+        if t_ns > now_ns:
+            raise ValueError(f"stamped t = {t_ns / 1e9:.9f} s, ahead of the simulation "
+                             f"(t = {now_ns / 1e9:.9f} s)")
+        if self.t_ns is not None and t_ns < self.t_ns:
+            return False
+        self.u, self.t_ns, self.unstamped = u, t_ns, False
+        return True
+
+    def offer_unstamped(self, u: tuple[float, float]) -> bool:
+        """An unstamped command; taken only while no stamped command has arrived."""
+        if self.t_ns is not None:
+            return False
+        self.u, self.unstamped = u, True
+        return True
+
+    def take(self, tick_ns: int) -> tuple[tuple[float, float], int | None]:
+        """The torque to hold over the tick starting at ``tick_ns``, and its age in ticks
+        (0: on time; None: unstamped or no command yet)."""
+        self.ticks += 1
+        age = None if self.t_ns is None else round((tick_ns - self.t_ns) / self.dt_ns)
+        if age is not None:
+            self.max_age = max(self.max_age, age)
+            self.late_ticks += age > 0
+        elif not self.unstamped:
+            self.uncommanded_ticks += 1
+        return self.u, age
+
+    def summary(self) -> str:
+        """How many ticks held a late command, or none, for the log."""
+        text = f"{self.late_ticks} of {self.ticks} ticks held a late command"
+        if self.late_ticks:
+            text += f" (at most {ticks(self.max_age)} old)"
+        if self.uncommanded_ticks:
+            text += f", {self.uncommanded_ticks} held zero torque before the first command"
+        return text
+
+
 class SimulatorCore:
     """Integrates the configured model over ticks of ``control_period`` with zero-order-hold torques."""
 

@@ -22,7 +22,10 @@ state of tick k+1; repeat.  Without the awaited command for
 ``lockstep_timeout`` s of wall-clock time it warns and re-publishes the
 state, so a (re)started controller picks the run up where it stopped.
 Free-running (``lockstep: false``): one tick per ``control_period /
-real_time_factor`` with the latest valid command of either command topic.
+real_time_factor`` with the latest valid command (``LatestCommand``: the
+stamped TorqueCommand; ``/controller/commands`` only while no TorqueCommand has
+come).  A tick whose own command has not arrived holds the previous one: it is
+counted, warned about (throttled) and summed up when the run ends.
 
 A command that is not two finite numbers, or (lockstep) not stamped with the
 awaited tick, is rejected with a logged error and never integrated.  A fall
@@ -34,7 +37,7 @@ import math
 import time
 
 from compass_walker.components.messages import Command
-from compass_walker.components.simulator import initial_state, SimulatorCore
+from compass_walker.components.simulator import initial_state, LatestCommand, SimulatorCore, ticks
 from compass_walker.components.simulator import validate_command
 from compass_walker.topics import CLOCK, config_fields, CONTROLLER_COMMANDS, CONTROLLER_TORQUE
 from compass_walker.topics import GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES, stamp_ns
@@ -56,7 +59,7 @@ CONFIG_NAMES = params.CONFIG_NAMES + ('lockstep', 'real_time_factor', 'steps', '
 WATCHDOG_PERIOD = 0.05   # s, wall clock: start condition and lockstep timeout
 PACE_PERIOD = 0.001      # s, wall clock: pacing / free-running timer
 FREE_BATCH = 0.005       # s, wall clock: free-running ticks per timer callback at most
-REJECT_LOG_PERIOD = 1.0  # s: the same kind of rejection is logged at most this often
+THROTTLE_PERIOD = 1.0  # s: the same kind of warning or rejection is logged at most this often
 
 
 def _fmt(values):
@@ -83,11 +86,10 @@ class SimulatorNode(Node):
         self.stopped = None       # why the run holds: 'fall', 'controller failure', 'finished'
         self.awaiting_ns = None   # lockstep: stamp of the published state awaiting its torque
         self.pending_u = None     # lockstep: accepted torque, waiting for pacing or resume
-        self.latest_u = (0.0, 0.0)  # free-running: the latest valid command
-        self.latest_ns = -1         # free-running: stamp of the latest TorqueCommand used
+        self.hold = LatestCommand(self.config.control_period)  # free-running
         self.last_publish = time.monotonic()
         self.anchor = time.monotonic()
-        self._rejections = {}
+        self._throttle = {}
 
         self.out = Outputs(self, (WALKER_CONFIG, CLOCK, WALKER_STATE, JOINT_STATES,
                                   HEEL_STRIKE, GAIT_FAILURE))
@@ -141,13 +143,14 @@ class SimulatorNode(Node):
             self.out.publish(result.failure)
             self.get_logger().error(
                 f'the walker fell at t = {result.failure.t:.6f} s in step '
-                f'{result.failure.step_index}: {result.failure.kind}: {result.failure.reason}; '
-                'holding until ~/reset')
+                f'{result.failure.step_index}: {result.failure.kind}: {result.failure.reason}'
+                f'{self._hold_summary()}; holding until ~/reset')
         elif steps and state.step_index >= steps:
             self.stopped = 'finished'
             self._publish_state()
             self.get_logger().info(
-                f'completed {steps} steps at t = {state.t:.6f} s; holding until ~/reset')
+                f'completed {steps} steps at t = {state.t:.6f} s{self._hold_summary()}; '
+                'holding until ~/reset')
         else:
             self._publish_state()
 
@@ -178,7 +181,25 @@ class SimulatorNode(Node):
             now = time.monotonic()
             if now > deadline or (self.rtf > 0 and now < self._due(self.core.t + self.core.dt)):
                 break
-            self._advance(self.latest_u)
+            self._advance(self._take_latest())
+
+    def _take_latest(self):
+        """Free-running: the command to hold over this tick; warn when it is not this tick's."""
+        tick_ns = stamp_ns(self.core.t)
+        u, age = self.hold.take(tick_ns)
+        if age:
+            self._throttled('late', self.get_logger().warning,
+                            f'free-running: no {CONTROLLER_TORQUE.name} for t = '
+                            f'{tick_ns / 1e9:.6f} s at its tick; held the one of t = '
+                            f'{self.hold.t_ns / 1e9:.6f} s ({ticks(age)} old)')
+        elif age is None and not self.hold.unstamped:
+            self._throttled('late', self.get_logger().warning,
+                            f'free-running: no command yet at t = {tick_ns / 1e9:.6f} s; '
+                            'holding zero torque')
+        return u
+
+    def _hold_summary(self):
+        return '' if self.lockstep else f' ({self.hold.summary()})'
 
     def _update_pacer(self):
         if self.rtf > 0 or not self.lockstep:
@@ -216,17 +237,20 @@ class SimulatorNode(Node):
         self._publish_state()
 
     # ---- commands ------------------------------------------------------------------------------
-    def _reject(self, topic, kind, problem, warn=False):
-        """Log a rejected command (each kind at most once per REJECT_LOG_PERIOD)."""
+    def _throttled(self, key, log, text):
+        """Log ``text`` unless the same ``key`` was logged less than THROTTLE_PERIOD ago."""
         now = time.monotonic()
-        last, suppressed = self._rejections.get((topic, kind), (None, 0))
-        if last is not None and now - last < REJECT_LOG_PERIOD:
-            self._rejections[(topic, kind)] = (last, suppressed + 1)
+        last, suppressed = self._throttle.get(key, (None, 0))
+        if last is not None and now - last < THROTTLE_PERIOD:
+            self._throttle[key] = (last, suppressed + 1)
             return
-        self._rejections[(topic, kind)] = (now, 0)
-        more = f' ({suppressed} more since the last report)' if suppressed else ''
+        self._throttle[key] = (now, 0)
+        log(text + (f' ({suppressed} more since the last report)' if suppressed else ''))
+
+    def _reject(self, topic, kind, problem, warn=False):
+        """Log a rejected command (each kind at most once per THROTTLE_PERIOD)."""
         log = self.get_logger().warning if warn else self.get_logger().error
-        log(f'rejected {topic}: {problem}; not integrated{more}')
+        self._throttled((topic, kind), log, f'rejected {topic}: {problem}; not integrated')
 
     def _validated(self, topic, values):
         try:
@@ -242,12 +266,10 @@ class SimulatorNode(Node):
         if u is None:
             return
         if not self.lockstep:
-            if t_ns > stamp_ns(self.core.t):
-                self._reject(CONTROLLER_TORQUE.name, 'stamp',
-                             f'stamped t = {t_ns / 1e9:.9f} s, ahead of the simulation '
-                             f'(t = {self.core.t:.9f} s)')
-            elif t_ns >= self.latest_ns:  # an older answer arriving late does not win
-                self.latest_u, self.latest_ns = u, t_ns
+            try:  # an older answer arriving late does not replace a newer one
+                self.hold.offer(t_ns, u, stamp_ns(self.core.t))
+            except ValueError as exc:
+                self._reject(CONTROLLER_TORQUE.name, 'stamp', str(exc))
             return
         if self.awaiting_ns is None:
             return  # paused with a command in hand, stopped, or not started: nothing awaited
@@ -265,7 +287,7 @@ class SimulatorNode(Node):
     def _on_commands(self, msg):
         u = self._validated(CONTROLLER_COMMANDS.name, msg.data)
         if u is not None and not self.lockstep:
-            self.latest_u = u
+            self.hold.offer_unstamped(u)
 
     def _on_failure(self, msg):
         if self.stopped is not None or not self.started:
@@ -298,7 +320,7 @@ class SimulatorNode(Node):
             return response
         self.core = core
         self.stopped = self.awaiting_ns = self.pending_u = None
-        self.latest_u, self.latest_ns = (0.0, 0.0), -1
+        self.hold = LatestCommand(self.config.control_period)
         response.success = True
         response.message = f'reset to t = 0, x0 = {_fmt(x0)}'
         self.get_logger().info(response.message)

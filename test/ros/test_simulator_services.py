@@ -20,22 +20,35 @@ The simulator's services, falls and controller singularities, on the real nodes.
 or, empty, from the limit cycle, and refuses a malformed state.  A fall and a
 singularity of the law are published as GaitFailure; the nodes keep running,
 waiting for a reset.  Free-running at ``real_time_factor: 1`` walks at the
-pace of the wall clock.
+pace of the wall clock; each tick integrates the torque it reports holding,
+the controller's answer for that tick or, when late, an earlier one, and the
+simulator's count of late ticks is the one observed.
 """
 
+import itertools
+import re
 import time
 
 import compass_walker
-from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, WALKER_STATE
+from compass_walker.components.messages import Command
+from compass_walker.components.runner import run_lockstep
+from compass_walker.components.simulator import SimulatorCore
+from compass_walker.ros.convert import stamp_to_ns
+from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, GAIT_METRICS, JOINT_STATES
+from compass_walker.topics import WALKER_STATE
 from compass_walker_msgs.srv import Reset
 import pytest
 from std_srvs.srv import Trigger
-from walker_suite import call_service, Collector, config, limit_cycle_errors, spin_for
-from walker_suite import start_suite, wait_for_metrics
+from walker_suite import as_dicts, call_service, Collector, config, limit_cycle_errors
+from walker_suite import max_relative_difference, SAME_RUN_RTOL, spin_for, start_suite
+from walker_suite import wait_for_metrics
 
 DT = 0.004
 FALLS = [-0.3, 0.3, 0.5, 0.1]      # too slow: the stance leg stops, fell_backward at t = 0.184 s
 SINGULAR = [-0.3, 0.3, 1.0, 1.0]   # dthetaH = 0: UVPDW's hip torque is singular at once
+FREE_RUNNING_BOUND = 0.05
+"""Free-running gait vs the limit cycle, relative.  Lockstep at 4 ms: 3.2e-3; every tick one
+tick late: 6.4e-3; CI once measured 1.4e-2 (a stall: several ticks held an older answer)."""
 
 
 def _t(msg):
@@ -113,8 +126,22 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
         assert proc.stop() == 0, (name, proc.log())
 
 
+def _held_torques(joint_states, states):
+    """The torques [u1, u2] the simulator held over the tick ending at each stamp (ns).
+
+    /joint_states carries them as efforts on the physical joints of the stance leg of that
+    stamp (compass_walker.components.joint_states)."""
+    stance = {stamp_to_ns(s.header.stamp): s.stance_leg for s in states}
+    held = {}
+    for js in joint_states:
+        t_ns, effort = stamp_to_ns(js.header.stamp), list(js.effort)
+        held[t_ns] = (effort[0], -effort[2]) if stance[t_ns] == 0 else (effort[1], effort[2])
+    return held
+
+
 def test_free_running_at_real_time(start_node, ros_node):
-    collector = Collector(ros_node, WALKER_STATE.name, GAIT_METRICS.name)
+    collector = Collector(ros_node, WALKER_STATE.name, JOINT_STATES.name, CONTROLLER_TORQUE.name,
+                          GAIT_METRICS.name, GAIT_FAILURE.name)
     procs = start_suite(start_node, {'control_period': DT, 'steps': 2, 'lockstep': False,
                                      'real_time_factor': 1.0},
                         own_subscribers=1, collector=collector, ros_node=ros_node)
@@ -125,7 +152,43 @@ def test_free_running_at_real_time(start_node, ros_node):
     elapsed = time.monotonic() - started
     simulated = ours[0]['period'] + ours[1]['period']
     assert 0.8 * simulated < elapsed < 1.5 * simulated, (elapsed, simulated)
-    assert 'free-running, real-time factor 1' in procs['simulator'].log()
+    procs['simulator'].wait_for_log(r'completed 2 steps at t = .*ticks held a late command',
+                                    timeout=10)
+    log = procs['simulator'].log()
+    assert 'free-running, real-time factor 1' in log
+    assert not collector[GAIT_FAILURE.name]
+
+    # every tick integrated exactly the torque it reports holding ...
+    spin_for(ros_node, 0.2)  # the final state's /joint_states
+    held = _held_torques(collector[JOINT_STATES.name], states)
+    ticks = [stamp_to_ns(s.header.stamp) for s in states]
+    assert ticks == [round(k * DT * 1e9) for k in range(len(ticks))]
+    sim = SimulatorCore(config(DT), list(states[0].state))
+    for k, published in enumerate(states[1:]):
+        tick = sim.tick(Command(sim.t, held[ticks[k + 1]]))
+        assert list(published.state) == pytest.approx(list(tick.state.state), rel=0, abs=1e-12), k
+
+    # ... which is the controller's answer for that tick, or (late) an earlier answer
+    answers = {stamp_to_ns(c.header.stamp): tuple(c.torque)
+               for c in collector[CONTROLLER_TORQUE.name]}
+    late = 0
+    for start, end in itertools.pairwise(ticks):
+        u = held[end]
+        if u != answers.get(start):
+            late += 1
+            earlier = [v for t, v in answers.items() if t < start] or [(0.0, 0.0)]
+            assert u in earlier, (start, u)
+    counted = re.search(r'(\d+) of (\d+) ticks held a late command'
+                        r'(?: \(at most \d+ ticks? old\))?(?:, (\d+) held zero torque)?', log)
+    assert int(counted[2]) == len(ticks) - 1, counted[0]
+    assert int(counted[1]) + int(counted[3] or 0) == late, (counted[0], late)
+
+    # with every answer in time, free-running is the lockstep run; late ones perturb the gait
+    if late == 0:
+        reference, _ = run_lockstep(config(DT), 2)
+        worst = max_relative_difference(ours, as_dicts(reference))
+        assert worst[0] <= SAME_RUN_RTOL, worst
     limit_cycle = compass_walker.find_limit_cycle(*config(DT).build())
     errors = limit_cycle_errors(ours, limit_cycle)
-    assert max(max(v) for v in errors.values()) < 0.01, errors  # it walks the same gait
+    print(f'free-running: {counted[0]}; limit-cycle differences {errors}')
+    assert max(max(v) for v in errors.values()) < FREE_RUNNING_BOUND, (counted[0], errors)
