@@ -23,8 +23,8 @@ state of tick k+1; repeat.  Without the awaited command for
 state, so a (re)started controller picks the run up where it stopped.
 Free-running (``lockstep: false``): one tick per ``control_period /
 real_time_factor`` with the latest valid command (``LatestCommand``: the
-stamped TorqueCommand; ``/controller/commands`` only while no TorqueCommand has
-come).  A tick whose own command has not arrived holds the previous one: it is
+stamped TorqueCommand; ``/controller/commands`` only while /controller/torque has
+no publisher and none has come).  A tick whose own command has not arrived holds the previous one: it is
 counted, warned about (throttled) and summed up when the run ends.
 
 A command that is not two finite numbers, or (lockstep) not stamped with the
@@ -225,10 +225,11 @@ class SimulatorNode(Node):
         state_pub = self.out.publishers[WALKER_STATE.name]
         if state_pub.get_subscription_count() < self.wait_for:
             return False
-        if not self.lockstep:
-            return True
+        return not self.lockstep or self._torque_publishers() > 0
+
+    def _torque_publishers(self):
         count = getattr(self.torque_sub, 'get_publisher_count', None)
-        return (count() if count else self.count_publishers(CONTROLLER_TORQUE.name)) > 0
+        return count() if count else self.count_publishers(CONTROLLER_TORQUE.name)
 
     def _start(self):
         self.started = True
@@ -286,8 +287,8 @@ class SimulatorNode(Node):
 
     def _on_commands(self, msg):
         u = self._validated(CONTROLLER_COMMANDS.name, msg.data)
-        if u is not None and not self.lockstep:
-            self.hold.offer_unstamped(u)
+        if u is not None and not self.lockstep and not self._torque_publishers():
+            self.hold.offer_unstamped(u)  # unstamped: only from a controller without TorqueCommand
 
     def _on_failure(self, msg):
         if self.stopped is not None or not self.started:

@@ -44,6 +44,7 @@ from walker_suite import max_relative_difference, SAME_RUN_RTOL, spin_for, start
 from walker_suite import wait_for_metrics
 
 DT = 0.004
+TICK_NS = 4_000_000
 FALLS = [-0.3, 0.3, 0.5, 0.1]      # too slow: the stance leg stops, fell_backward at t = 0.184 s
 SINGULAR = [-0.3, 0.3, 1.0, 1.0]   # dthetaH = 0: UVPDW's hip torque is singular at once
 FREE_RUNNING_BOUND = 0.05
@@ -159,29 +160,34 @@ def test_free_running_at_real_time(start_node, ros_node):
     assert not collector[GAIT_FAILURE.name]
 
     # every tick integrated exactly the torque it reports holding ...
-    spin_for(ros_node, 0.2)  # the final state's /joint_states
-    held = _held_torques(collector[JOINT_STATES.name], states)
+    joint_states, torques = collector[JOINT_STATES.name], collector[CONTROLLER_TORQUE.name]
+    ros_node.spin_until(lambda: states[-1].step_index == 2 and len(joint_states) == len(states)
+                        and len(torques) == len(states), 10, 'the final state, all its messages')
+    held = _held_torques(joint_states, states)
     ticks = [stamp_to_ns(s.header.stamp) for s in states]
-    assert ticks == [round(k * DT * 1e9) for k in range(len(ticks))]
+    assert ticks == [k * TICK_NS for k in range(len(ticks))]
     sim = SimulatorCore(config(DT), list(states[0].state))
     for k, published in enumerate(states[1:]):
         tick = sim.tick(Command(sim.t, held[ticks[k + 1]]))
         assert list(published.state) == pytest.approx(list(tick.state.state), rel=0, abs=1e-12), k
 
     # ... which is the controller's answer for that tick, or (late) an earlier answer
-    answers = {stamp_to_ns(c.header.stamp): tuple(c.torque)
-               for c in collector[CONTROLLER_TORQUE.name]}
-    late = 0
+    answers = {stamp_to_ns(c.header.stamp): tuple(c.torque) for c in torques}
+    late = uncommanded = 0  # zero torque is held only until the first answer comes
     for start, end in itertools.pairwise(ticks):
         u = held[end]
-        if u != answers.get(start):
+        if u == answers.get(start):
+            continue
+        if u == (0.0, 0.0) and uncommanded == start // TICK_NS:
+            uncommanded += 1
+        else:
             late += 1
-            earlier = [v for t, v in answers.items() if t < start] or [(0.0, 0.0)]
-            assert u in earlier, (start, u)
+            assert u in [v for t, v in answers.items() if t < start], (start, u)
     counted = re.search(r'(\d+) of (\d+) ticks held a late command'
                         r'(?: \(at most \d+ ticks? old\))?(?:, (\d+) held zero torque)?', log)
     assert int(counted[2]) == len(ticks) - 1, counted[0]
-    assert int(counted[1]) + int(counted[3] or 0) == late, (counted[0], late)
+    assert (int(counted[1]), int(counted[3] or 0)) == (late, uncommanded), counted[0]
+    late += uncommanded
 
     # with every answer in time, free-running is the lockstep run; late ones perturb the gait
     if late == 0:
