@@ -21,6 +21,7 @@ logged; nothing is published).
 """
 
 import sys
+import threading
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -62,29 +63,63 @@ def spin_once(executor, timeout):
         get_logger('compass_walker').error(f'dropped a message rclpy could not convert: {exc}')
 
 
+def spin_until_stopped(executor, stop):
+    """Spin ``executor`` until rclpy shuts down or ``stop`` is set."""
+    try:
+        while rclpy.ok() and not stop.is_set():
+            spin_once(executor, 0.5)
+    except ExternalShutdownException:
+        pass
+
+
 def run(factories, args=None):
     """
     Init rclpy, build ``factories`` ``[(name, callable)]``, spin them until shut down.
 
-    One SingleThreadedExecutor spins every node, also the three of ``walker``:
-    rclpy 7.1.6's MultiThreadedExecutor stalled them (its wait loop at 100 % CPU,
-    a few ticks per second) whenever another process subscribed to their topics,
-    and the nodes, pure Python with one mutually exclusive callback group each,
-    would not run in parallel under the GIL anyway.
+    Each node has its own SingleThreadedExecutor on its own thread (the first
+    on the main thread, where the signals arrive), so the three nodes of
+    ``walker`` run as three processes would, without sharing a wait set.
+    rclpy's MultiThreadedExecutor is not used: with rclpy 7.1.6 it stalled
+    them (its wait loop at 100 % CPU, a few ticks per second) whenever another
+    process subscribed to their topics (cf. ros2/rclpy#1223).  An exception in
+    a node's thread stops all of them and propagates.
     """
     rclpy.init(args=args if args is not None else sys.argv)
     nodes = []
     try:
         for name, factory in factories:
             nodes.append(build(factory, name))
-        executor = SingleThreadedExecutor()
-        for node in nodes:
+        executors = [SingleThreadedExecutor() for _ in nodes]
+        for executor, node in zip(executors, nodes):
             executor.add_node(node)
+        stop, errors = threading.Event(), []
+
+        def worker(executor):
+            try:
+                spin_until_stopped(executor, stop)
+            except Exception as exc:  # noqa: BLE001  (the main thread re-raises it)
+                errors.append(exc)
+                stop.set()
+
+        threads = [threading.Thread(target=worker, args=(executor,),
+                                    name=f'{node.get_name()} executor')
+                   for executor, node in zip(executors[1:], nodes[1:])]
+        for thread in threads:
+            thread.start()
+        if threads:
+            get_logger('compass_walker').info(
+                f'spinning {", ".join(n.get_name() for n in nodes)} on {len(nodes)} threads, '
+                'one executor each')
         try:
-            while rclpy.ok():
-                spin_once(executor, 0.5)
+            spin_until_stopped(executors[0], stop)
         finally:
-            executor.shutdown()
+            stop.set()
+            for thread in threads:
+                thread.join()
+            for executor in executors:
+                executor.shutdown()
+        if errors:
+            raise errors[0]
     except RejectedConfiguration as exc:
         get_logger('compass_walker').error(str(exc))
         return 2

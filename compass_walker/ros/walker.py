@@ -16,9 +16,9 @@
 The ``walker`` executable: simulator, controller and analyzer in one process.
 
 The three nodes keep their names (``simulator``, ``controller``,
-``analyzer``) and talk over the same topics as separate processes; one
-executor spins them (a SingleThreadedExecutor: see compass_walker.ros.spin
-for why not rclpy's MultiThreadedExecutor).  ``--params-file`` applies to all three.
+``analyzer``) and talk over the same topics as separate processes; each
+spins on its own thread with its own executor (see compass_walker.ros.spin for
+why not rclpy's MultiThreadedExecutor).  ``--params-file`` applies to all three.
 The simulator waits for two ``/walker/state`` subscribers (the controller and
 the analyzer) unless ``wait_for_subscribers`` says otherwise.  SIGINT
 (Ctrl-C) stops all three and exits with code 0.

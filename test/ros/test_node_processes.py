@@ -61,6 +61,9 @@ def test_node_starts_exposes_parameters_and_stops_on_sigint(
         assert values == {'model': 'semicircular', 'law': 'uvpdw', 'R': 0.5, 'phi': 0.01}
         _check_descriptors(ros_node, params, name)
     assert proc.stop(timeout=15) == 0, proc.log()
+    if executable == 'walker':
+        assert ('spinning controller, analyzer, simulator on 3 threads, one executor each'
+                in proc.log())
 
 
 def _check_descriptors(ros_node, params, node_name):
