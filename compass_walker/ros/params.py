@@ -91,7 +91,8 @@ SPECS = {
     'lockstep_timeout': _spec(
         'double', 1.0,
         'lockstep: wall-clock seconds without the awaited TorqueCommand before warning and '
-        're-publishing the state (s)', (0.01, 3600.0)),
+        're-publishing the state; free-running: longest wait for the first command (s)',
+        (0.01, 3600.0)),
     'wait_for_subscribers': _spec(
         'integer', 1,
         'matched /walker/state subscriptions to wait for before the first state '

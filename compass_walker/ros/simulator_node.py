@@ -25,7 +25,8 @@ Free-running (``lockstep: false``): one tick per ``control_period /
 real_time_factor`` with the latest valid command (``LatestCommand``: the
 stamped TorqueCommand; ``/controller/commands`` only while /controller/torque has
 no publisher and none has come).  A tick whose own command has not arrived holds the previous one: it is
-counted, warned about (throttled) and summed up when the run ends.
+counted, warned about (throttled) and summed up when the run ends.  The first
+tick of a run waits for a command (at most ``lockstep_timeout``).
 
 A command that is not two finite numbers, or (lockstep) not stamped with the
 awaited tick, is rejected with a logged error and never integrated.  A fall
@@ -176,12 +177,28 @@ class SimulatorNode(Node):
         if self.lockstep:
             self._maybe_step()
             return
+        if self._awaiting_first_command():
+            return
         deadline = time.monotonic() + FREE_BATCH
         while self._running():
             now = time.monotonic()
             if now > deadline or (self.rtf > 0 and now < self._due(self.core.t + self.core.dt)):
                 break
             self._advance(self._take_latest())
+
+    def _awaiting_first_command(self):
+        """Free-running: a run's first tick waits up to ``lockstep_timeout`` for a command, so
+        it does not begin with zero torque; the pace starts when the command comes."""
+        hold = self.hold
+        if not self._running() or hold.ticks or hold.t_ns is not None or hold.unstamped:
+            return False
+        if time.monotonic() - self.last_publish <= self.timeout:
+            self._reanchor()
+            return True
+        self.get_logger().warning(
+            f'free-running: no command within {self.timeout:g} s of the first state; '
+            'starting with zero torque')
+        return False
 
     def _take_latest(self):
         """Free-running: the command to hold over this tick; warn when it is not this tick's."""

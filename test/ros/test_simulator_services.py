@@ -173,21 +173,16 @@ def test_free_running_at_real_time(start_node, ros_node):
 
     # ... which is the controller's answer for that tick, or (late) an earlier answer
     answers = {stamp_to_ns(c.header.stamp): tuple(c.torque) for c in torques}
-    late = uncommanded = 0  # zero torque is held only until the first answer comes
+    late = 0  # the first tick waited for the first answer: never zero torque
     for start, end in itertools.pairwise(ticks):
         u = held[end]
-        if u == answers.get(start):
-            continue
-        if u == (0.0, 0.0) and uncommanded == start // TICK_NS:
-            uncommanded += 1
-        else:
+        if u != answers.get(start):
             late += 1
             assert u in [v for t, v in answers.items() if t < start], (start, u)
     counted = re.search(r'(\d+) of (\d+) ticks held a late command'
-                        r'(?: \(at most \d+ ticks? old\))?(?:, (\d+) held zero torque)?', log)
-    assert int(counted[2]) == len(ticks) - 1, counted[0]
-    assert (int(counted[1]), int(counted[3] or 0)) == (late, uncommanded), counted[0]
-    late += uncommanded
+                        r'(?: \(at most \d+ ticks? old\))?(, \d+ held zero torque)?', log)
+    assert (int(counted[1]), int(counted[2]), counted[3]) == (late, len(ticks) - 1, None), \
+        counted[0]
 
     # with every answer in time, free-running is the lockstep run; late ones perturb the gait
     if late == 0:
