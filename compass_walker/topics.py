@@ -25,6 +25,7 @@ import yaml
 
 from .components.joint_states import COMMAND_JOINTS
 from .components.messages import (
+    AppliedTorque,
     Command,
     GaitFailureEvent,
     GaitMetrics,
@@ -67,6 +68,9 @@ CONTROLLER_COMMANDS = Topic(
 CONTROLLER_TORQUE = Topic(
     "/controller/torque", "compass_walker_msgs/msg/TorqueCommand", "torques",
     "torques [ankle u1, hip u2] (N m) stamped with the state they answer")
+APPLIED_TORQUE = Topic(
+    "/walker/applied_torque", "compass_walker_msgs/msg/TorqueCommand", "applied_torques",
+    "torques [ankle u1, hip u2] (N m) the simulator held over the tick starting at the stamp")
 HEEL_STRIKE = Topic(
     "/walker/heel_strike", "compass_walker_msgs/msg/HeelStrike", "heel_strikes",
     "impact events")
@@ -87,6 +91,7 @@ TOPICS: tuple[Topic, ...] = (
     WALKER_STATE,
     CONTROLLER_COMMANDS,
     CONTROLLER_TORQUE,
+    APPLIED_TORQUE,
     HEEL_STRIKE,
     VIRTUAL_GRAVITY,
     GAIT_METRICS,
@@ -140,6 +145,11 @@ def _stamped(t: float, body: Any) -> Fields:
     return out
 
 
+def _torque_command(t: float, u: list[float]) -> Fields:
+    """``TorqueCommand`` fields: stamp ``t``, ``torque`` u."""
+    return {"header": {"stamp": time_fields(t), "frame_id": ""}, "torque": u}
+
+
 _TOPIC_OF: dict[type, Topic] = {
     WalkerState: WALKER_STATE,
     JointStates: JOINT_STATES,
@@ -154,19 +164,22 @@ def to_fields(msg: Any) -> list[tuple[str, Fields]]:
 
     A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
     ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
-    :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``).
+    :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``); an
+    :class:`AppliedTorque` yields ``/walker/applied_torque`` (``TorqueCommand``).
     """
     if isinstance(msg, Command):
         u = _plain(msg.u)
         layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
         return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
-                (CONTROLLER_TORQUE.name, {"header": {"stamp": time_fields(msg.t), "frame_id": ""}, "torque": u})]
+                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u))]
+    if isinstance(msg, AppliedTorque):
+        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u)))]
     if isinstance(msg, VirtualGravity):
         return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
         raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
-                        f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, VirtualGravity))}")
+                        f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, AppliedTorque, VirtualGravity))}")
     out = [(topic.name, _stamped(msg.t, msg))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))

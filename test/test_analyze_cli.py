@@ -83,7 +83,7 @@ def test_analyze_prints_and_saves_the_recomputed_table(recorded: tuple, tmp_path
     assert len(printed) == STEPS
     for a, b in zip(printed, simulated):
         assert a == pytest.approx(b, abs=1e-6)
-    assert "torques from /controller/torque" in out and "config from /walker/config" in out
+    assert "torques from /walker/applied_torque" in out and "config from /walker/config" in out
     assert "# recorded /analyzer/gait_metrics: 3 steps in common, max |recomputed - recorded| = " in out
 
     with open(tmp_path / "a.csv", newline="") as fh:
@@ -94,7 +94,7 @@ def test_analyze_prints_and_saves_the_recomputed_table(recorded: tuple, tmp_path
 
     summary = json.loads((tmp_path / "a.json").read_text())
     assert summary["bag"] == str(bag) and summary["columns"] == list(COLUMNS)
-    assert (summary["config_source"], summary["torque_topic"]) == ("/walker/config", "/controller/torque")
+    assert (summary["config_source"], summary["torque_topic"]) == ("/walker/config", "/walker/applied_torque")
     assert summary["config"] == load_config(Path(PRESET)).with_changes(steps=STEPS).as_dict()
     assert [list(step) for step in summary["steps"]] == [list(COLUMNS)] * STEPS
     for step, b in zip(summary["steps"], simulated):
@@ -176,7 +176,7 @@ STATE = {"step_index": 0, "stance_leg": 0, "state": [-0.3, 0.3, 1.1, 0.8], "com"
     ("/**:\n  ros__parameters:\n    model: wheel\n", [],
      "its /walker/config is not a valid configuration: model must be one of "),
     (None, [], "holds no /walker/state messages: nothing to analyse"),
-    (None, [("/walker/state", STATE)], "holds no torques (/controller/torque or /controller/commands)"),
+    (None, [("/walker/state", STATE)], "holds no torques (/walker/applied_torque, /controller/torque or /controller/commands)"),
 ])
 def test_a_bag_lacking_what_the_analysis_needs(tmp_path: Path, capsys: pytest.CaptureFixture, config: str | None,
                                                messages: list, problem: str) -> None:

@@ -56,6 +56,7 @@ def _samples() -> list[tuple[str, int, dict]]:
                 "state": x}),
             ("/controller/torque", t + 8, {"torque": np.array([-1.5 * i, np.inf])}),
             ("/walker/config", t + 9, {"data": f"/**:\n  ros__parameters: {{phi: 0.0{i}}}\n"}),
+            ("/walker/applied_torque", t + 9, {"torque": np.array([2.5 * i, -0.0])}),
         ]
     return out
 

@@ -77,7 +77,7 @@ def test_offline_analysis_gives_the_in_process_metrics(runs: dict, storage: str)
     # recomputed from the raw streams: equal up to the nanosecond resolution of the stamps
     result = replay(data)
     assert result.config == load_config(PRESET).with_changes(steps=STEPS[storage])
-    assert (result.config_source, result.torque_topic) == ("/walker/config", "/controller/torque")
+    assert (result.config_source, result.torque_topic) == ("/walker/config", "/walker/applied_torque")
     _assert_metrics_close(result.metrics, reference, atol=1e-9)
     assert analyze(bag) == result.metrics
     comparison = compare(result.metrics, recorded)
@@ -108,7 +108,7 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     assert counts["/clock"] == counts["/walker/state"] == counts["/joint_states"]
     # one command per state but the last (the run stops after the state completing the last step)
     assert counts["/controller/torque"] == counts["/controller/commands"] == counts["/analyzer/virtual_gravity"] \
-        == counts["/walker/state"] - 1
+        == counts["/walker/applied_torque"] == counts["/walker/state"] - 1
     log_time, config_msg = decoded["/walker/config"][0]
     assert log_time == 0
     assert config_from_yaml(config_msg.data) == load_config(PRESET).with_changes(steps=steps)
@@ -117,6 +117,11 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     assert COMMANDS_LABEL == "stance_ankle,hip"
     torque = decoded["/controller/torque"][0][1]
     np.testing.assert_array_equal(torque.torque, command.data)
+    # lockstep: every tick holds the command of the state it starts from
+    commanded = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist()) for _, m in decoded["/controller/torque"]]
+    applied = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist())
+               for _, m in decoded["/walker/applied_torque"]]
+    assert applied == commanded
     assert decoded["/joint_states"][0][1].name == ["leg0_ankle", "leg1_ankle", "hip"]
 
 

@@ -2,10 +2,12 @@
 
 The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in stamp order
 through :class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node
-and of the standalone runner. Torques come from ``/controller/torque`` (stamped with the state
-they answer); a bag without it falls back to ``/controller/commands``, each command taken as the
-answer to the last state logged before it. The configuration (model, parameters) comes from the
-bag's ``/walker/config`` unless one is given.
+and of the standalone runner. Torques come from ``/walker/applied_torque`` (what the simulator
+held over each tick: exact in every mode); a bag without it falls back to the commands, held
+until the next (exact in lockstep): ``/controller/torque`` (stamped with the state they answer),
+else ``/controller/commands``, each command taken as the answer to the last state logged before
+it. The configuration (model, parameters) comes from the bag's ``/walker/config`` unless one is
+given.
 """
 from __future__ import annotations
 
@@ -17,9 +19,17 @@ from pathlib import Path
 import numpy as np
 
 from ..components.analyzer import AnalyzerCore
-from ..components.messages import Command, GaitMetrics, HeelStrike, WalkerState
+from ..components.messages import AppliedTorque, Command, GaitMetrics, HeelStrike, WalkerState
 from ..config import WalkerConfig, load_config
-from ..topics import CONTROLLER_COMMANDS, CONTROLLER_TORQUE, WALKER_CONFIG, WALKER_STATE, config_from_yaml, seconds
+from ..topics import (
+    APPLIED_TORQUE,
+    CONTROLLER_COMMANDS,
+    CONTROLLER_TORQUE,
+    WALKER_CONFIG,
+    WALKER_STATE,
+    config_from_yaml,
+    seconds,
+)
 from .data import BagData, GaitMetricsStream
 from .errors import BagContentError
 from .reader import load
@@ -75,19 +85,22 @@ def bag_config(data: BagData) -> WalkerConfig:
 
 
 def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray]:
-    """(topic used, stamps (N,) of the states answered, torques (N, 2)).
+    """(topic used, stamps (N,) of the ticks held over / states answered, torques (N, 2)).
 
-    ``/controller/torque`` if it has messages; else ``/controller/commands``, each command
-    aligned to the last ``/walker/state`` whose log time is not later than its own (commands
-    logged before any state are dropped).
+    ``/walker/applied_torque`` if it has messages; else ``/controller/torque``; else
+    ``/controller/commands``, each command aligned to the last ``/walker/state`` whose log time
+    is not later than its own (commands logged before any state are dropped).
     """
+    if len(data.applied_torques):
+        return APPLIED_TORQUE.name, data.applied_torques.stamp_ns, data.applied_torques.u
     if len(data.torques):
         return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.u
     if len(data.commands):
         answered = np.searchsorted(data.state.log_time_ns, data.commands.log_time_ns, side="right") - 1
         keep = answered >= 0
         return CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.u[keep]
-    raise BagContentError(data.path, f"holds no torques ({CONTROLLER_TORQUE.name} or {CONTROLLER_COMMANDS.name})")
+    raise BagContentError(data.path, f"holds no torques ({APPLIED_TORQUE.name}, {CONTROLLER_TORQUE.name} or "
+                                     f"{CONTROLLER_COMMANDS.name})")
 
 
 def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
@@ -108,7 +121,8 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
                            hs.pre_impact_state.tolist(), hs.post_impact_state.tolist(), hs.contact_x.tolist(),
                            hs.energy_lost.tolist()))
     torques = u.tolist()
-    analyzer = AnalyzerCore(config)
+    applied = topic == APPLIED_TORQUE.name
+    analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
     for t_ns, kind, i in events:
         t = seconds(t_ns)
         if kind == 0:
@@ -117,6 +131,8 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
         elif kind == 1:
             step, leg, x, com, dcom, contact, energy = state_rows[i]
             analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
+        elif applied:
+            analyzer.on_applied(AppliedTorque(t, (torques[i][0], torques[i][1])))
         else:
             analyzer.on_command(Command(t, (torques[i][0], torques[i][1])))
     return Replay(config, source, topic, torque_ns, u, list(analyzer.metrics))

@@ -5,7 +5,8 @@ message's header stamp; ``/clock``: its ``clock`` field; ``/controller/commands`
 ``/walker/config`` have no header, so there it equals ``log_time_ns``) and
 ``t = stamp_ns / 1e9`` (float64 seconds). Other arrays have one row per message, oldest first,
 and keep the ``.msg`` field names, except ``state.x`` (``WalkerState.state``), ``commands.u``
-(``Float64MultiArray.data``) and ``torques.u`` (``TorqueCommand.torque``). A topic absent from
+(``Float64MultiArray.data``) and ``torques.u``, ``applied_torques.u`` (``TorqueCommand.torque``).
+A topic absent from
 the bag gives an empty stream with the right trailing shapes.
 """
 from __future__ import annotations
@@ -64,7 +65,8 @@ class CommandStream(Stream):
 
 @dataclass(frozen=True)
 class TorqueStream(Stream):
-    """``/controller/torque``: ``u`` (N, 2) = [ankle u1, hip u2] (N m), stamped with their state's time."""
+    """``/controller/torque`` (stamped with the state answered) or ``/walker/applied_torque`` (stamped
+    with the start of the tick held over): ``u`` (N, 2) = [ankle u1, hip u2] (N m)."""
 
     u: np.ndarray
 
@@ -153,6 +155,7 @@ class BagData:
     state: WalkerStateStream
     commands: CommandStream
     torques: TorqueStream
+    applied_torques: TorqueStream
     heel_strikes: HeelStrikeStream
     virtual_gravity: VirtualGravityStream
     gait_metrics: GaitMetricsStream

@@ -340,6 +340,7 @@ _BUILDERS: dict[str, Callable[[_Columns], Any]] = {
     "state": _walker_state,
     "commands": _commands,
     "torques": _torques,
+    "applied_torques": _torques,
     "heel_strikes": _heel_strikes,
     "virtual_gravity": _virtual_gravity,
     "gait_metrics": _gait_metrics,

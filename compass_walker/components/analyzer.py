@@ -9,9 +9,10 @@ from itertools import pairwise
 
 from ..config import WalkerConfig
 from ..virtual_gravity import virtual_gravity_sample
-from .messages import Command, GaitMetrics, HeelStrike, VirtualGravity, WalkerState
+from .messages import AppliedTorque, Command, GaitMetrics, HeelStrike, VirtualGravity, WalkerState
 
 Output = GaitMetrics | VirtualGravity
+TORQUE_SOURCES = ("applied", "command")
 
 
 @dataclass
@@ -27,20 +28,29 @@ class AnalyzerCore:
     """Streams in (any order within a few ticks), virtual gravity and per-step metrics out.
 
     A virtual-gravity sample (Eqs. 5-7, 19-24) is emitted for each stamp once both its state and
-    its torque command are in.
+    the law's command for it (``on_command``) are in.
 
     Actuator work over a step is the trapezoid rule on |power| at the sample instants, each
     control period using its held torque (and the pre/post-impact states at the impact instant),
     so the specific resistance carries an O(dt^2) sampling error per period; period, step length,
     CoM advance, restored energy and heel-strike loss come exactly from the impact events.
+    The held torques are, with ``torque_source="applied"``, the simulator's ``AppliedTorque`` of
+    each tick (what was integrated, in any mode; a step closes once every one of its ticks has
+    it), or with ``"command"`` the commands, each held until the next (exact in lockstep; for
+    records without applied torques; a step closes once the command of its last tick is in, or
+    ten ticks after its impact without it).
     """
 
-    def __init__(self, config: WalkerConfig) -> None:
+    def __init__(self, config: WalkerConfig, torque_source: str = "applied") -> None:
+        if torque_source not in TORQUE_SOURCES:
+            raise ValueError(f"torque_source must be one of {', '.join(TORQUE_SOURCES)} (got {torque_source!r})")
         self.config = config
+        self.torque_source = torque_source
         self.model, _ = config.build()
         self._state_t: list[float] = []
         self._states: dict[float, WalkerState] = {}
-        self._cmd_t: list[float] = []
+        self._law: dict[float, tuple[float, float]] = {}   # the law's command per state: virtual gravity
+        self._cmd_t: list[float] = []                      # the held torques: work
         self._cmds: dict[float, tuple[float, float]] = {}
         self._strikes: dict[int, HeelStrike] = {}
         self._start: _StepStart | None = None
@@ -55,19 +65,33 @@ class AnalyzerCore:
         if self._start is None:
             self._start = _StepStart(s.step_index, s.t, s.state, s.com[0], s.contact_x)
         out: list[Output] = []
-        if new and s.t in self._cmds:
-            out.append(VirtualGravity(s.t, virtual_gravity_sample(self.model, s.state, self._cmds[s.t])))
+        if new and s.t in self._law:
+            out.append(VirtualGravity(s.t, virtual_gravity_sample(self.model, s.state, self._law[s.t])))
         return out + self._finalize()
 
     def on_command(self, c: Command) -> list[Output]:
-        new = c.t not in self._cmds
-        if new:
-            bisect.insort(self._cmd_t, c.t)
-        self._cmds[c.t] = (float(c.u[0]), float(c.u[1]))
+        """The law's torques for the state stamped ``c.t``."""
+        u = (float(c.u[0]), float(c.u[1]))
+        new = c.t not in self._law
+        self._law[c.t] = u
         out: list[Output] = []
         if new and c.t in self._states:
-            out.append(VirtualGravity(c.t, virtual_gravity_sample(self.model, self._states[c.t].state, self._cmds[c.t])))
+            out.append(VirtualGravity(c.t, virtual_gravity_sample(self.model, self._states[c.t].state, u)))
+        if self.torque_source == "command":
+            self._hold(c.t, u)
         return out + self._finalize()
+
+    def on_applied(self, a: AppliedTorque) -> list[GaitMetrics]:
+        """The torques the simulator held over the tick starting at ``a.t``."""
+        if self.torque_source != "applied":
+            return []
+        self._hold(a.t, (float(a.u[0]), float(a.u[1])))
+        return self._finalize()
+
+    def _hold(self, t: float, u: tuple[float, float]) -> None:
+        if t not in self._cmds:
+            bisect.insort(self._cmd_t, t)
+        self._cmds[t] = u
 
     def on_heel_strike(self, h: HeelStrike) -> list[GaitMetrics]:
         self._strikes[h.step_index] = h
@@ -83,11 +107,14 @@ class AnalyzerCore:
         return abs(x[2] * u[0]), abs((x[2] - x[3]) * u[1])
 
     def _ready(self, h: HeelStrike) -> bool:
-        """All samples of the step are in: a state at or after the impact, and the held torque of
-        the period containing it."""
+        """All samples of the step are in: a state at or after the impact, and the held torques
+        (applied: of every tick of the step; command: of the tick containing the impact)."""
         if not self._state_t or self._state_t[-1] < h.t - 1e-12:
             return False
         i = bisect.bisect_left(self._state_t, h.t - 1e-12)
+        if self.torque_source == "applied":
+            lo = max(bisect.bisect_right(self._state_t, self._start.t + 1e-12) - 1, 0)  # type: ignore[union-attr]
+            return all(t in self._cmds for t in self._state_t[lo:i])
         last_before = self._state_t[i - 1] if i else self._start.t  # type: ignore[union-attr]
         return last_before in self._cmds or self._state_t[-1] > h.t + 10 * self.config.control_period
 
@@ -133,6 +160,7 @@ class AnalyzerCore:
         cmd_keep = [t for t in self._cmd_t if t >= keep_from]
         self._cmds = {t: self._cmds[t] for t in cmd_keep}
         self._cmd_t = cmd_keep
+        self._law = {t: u for t, u in self._law.items() if t >= keep_from}
         self._start = _StepStart(h.step_index + 1, h.t, h.post_impact_state, com_x, h.contact_x)
         self.metrics.append(m)
         return m

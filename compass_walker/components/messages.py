@@ -69,6 +69,14 @@ class Command:
 
 
 @dataclass(frozen=True)
+class AppliedTorque:
+    """Torques [ankle u1, hip u2] (N m) the simulator held over the tick starting at ``t``."""
+
+    t: float
+    u: tuple[float, float]
+
+
+@dataclass(frozen=True)
 class VirtualGravity:
     """One generalised-virtual-gravity sample (VirtualGravity.msg) for the state and torque at ``t``."""
 

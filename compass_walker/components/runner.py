@@ -7,10 +7,20 @@ from collections.abc import Callable, Sequence
 from ..config import WalkerConfig
 from .analyzer import AnalyzerCore
 from .controller import ControllerCore
-from .messages import Command, GaitFailureEvent, GaitMetrics, HeelStrike, JointStates, VirtualGravity, WalkerState
+from .messages import (
+    AppliedTorque,
+    Command,
+    GaitFailureEvent,
+    GaitMetrics,
+    HeelStrike,
+    JointStates,
+    VirtualGravity,
+    WalkerState,
+)
 from .simulator import SimulatorCore
 
-Message = WalkerState | JointStates | Command | HeelStrike | GaitMetrics | GaitFailureEvent | VirtualGravity
+Message = (WalkerState | JointStates | Command | AppliedTorque | HeelStrike | GaitMetrics | GaitFailureEvent
+           | VirtualGravity)
 Sink = Callable[[Message], None]
 
 
@@ -39,6 +49,9 @@ def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
             emit(failure)
             break
         tick = sim.tick(result.command)
+        if tick.applied is not None:
+            emit(tick.applied)
+            metrics += _emit_all(emit, ana.on_applied(tick.applied))
         for h in tick.heel_strikes:
             emit(h)
             metrics += _emit_all(emit, ana.on_heel_strike(h))

@@ -9,14 +9,16 @@ from ..config import WalkerConfig
 from ..limit_cycle import DEFAULT_GUESSES, NoGaitFound, find_limit_cycle
 from ..simulation import HybridStepper
 from .joint_states import JOINT_NAMES, joint_state
-from .messages import Command, GaitFailureEvent, HeelStrike, JointStates, WalkerState
+from .messages import AppliedTorque, Command, GaitFailureEvent, HeelStrike, JointStates, WalkerState
 
 
 @dataclass
 class TickResult:
-    """What one control period produced: the new state, impacts on the way, a failure if any."""
+    """What one control period produced: the torque held, the new state, impacts on the way, a
+    failure if any (``applied`` is None when the walker had already fallen: nothing was integrated)."""
 
     state: WalkerState
+    applied: AppliedTorque | None = None
     heel_strikes: list[HeelStrike] = field(default_factory=list)
     failure: GaitFailureEvent | None = None
 
@@ -153,6 +155,7 @@ class SimulatorCore:
             return TickResult(self.state(), failure=GaitFailureEvent.from_failure(self.stepper.failure))
         st = self.stepper
         self.held = u
+        applied = AppliedTorque(self.t, u)
         strikes = []
         for rec in st.advance((self.tick_index + 1) * self.dt, u):
             contact = rec.contact_x + rec.step_length  # the new stance contact point
@@ -160,4 +163,4 @@ class SimulatorCore:
                                       rec.x_minus, rec.x_plus, contact, rec.heel_strike_loss))
         self.tick_index += 1
         failure = GaitFailureEvent.from_failure(st.failure) if st.failure is not None else None
-        return TickResult(self.state(), strikes, failure)
+        return TickResult(self.state(), applied, strikes, failure)

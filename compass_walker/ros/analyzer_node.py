@@ -15,19 +15,21 @@
 """
 The ``analyzer`` node: AnalyzerCore fed from the raw streams.
 
-It subscribes to ``/walker/state``, ``/controller/torque`` and
-``/walker/heel_strike`` (in any order across topics), and publishes
-``/analyzer/virtual_gravity`` (one sample per state with its torque) and
-``/analyzer/gait_metrics`` (one per completed step, logged as one line).
+It subscribes to ``/walker/state``, ``/walker/applied_torque`` (the torques the
+simulator held: the work of each step), ``/controller/torque`` (the law's: the
+virtual gravity of each state) and ``/walker/heel_strike`` (in any order across
+topics), and publishes ``/analyzer/virtual_gravity`` (one sample per state with
+its command) and ``/analyzer/gait_metrics`` (one per completed step, once every
+tick of it has its applied torque; logged as one line).
 A state whose time is earlier than the previous one (a simulator reset)
 starts a new analysis.  Joining a run after its start, the step already
 under way is not reported (its beginning was missed).
 """
 
 from compass_walker.components.analyzer import AnalyzerCore
-from compass_walker.components.messages import GaitMetrics
+from compass_walker.components.messages import AppliedTorque, Command, GaitMetrics
 from compass_walker.components.simulator import validate_command
-from compass_walker.topics import CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
+from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
 from compass_walker.topics import VIRTUAL_GRAVITY
 from rclpy.node import Node
 
@@ -51,6 +53,7 @@ class AnalyzerNode(Node):
         needed = [(topic, self.create_subscription(topic_class(topic), topic, callback,
                                                    qos(topic)))
                   for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
+                                          (APPLIED_TORQUE.name, self._on_applied),
                                           (HEEL_STRIKE.name, self._on_heel_strike))]
         self.gate = StateGate(self, self._on_state, needed,
                               self.get_parameter('wait_for_publishers').value)
@@ -89,15 +92,24 @@ class AnalyzerNode(Node):
         self.last_t = state.t if self.last_t is None else max(self.last_t, state.t)
         self._emit(self.core.on_state(state))
 
-    def _on_torque(self, msg):
-        command = command_from_msg(msg)
+    def _validated(self, topic, msg, kind):
+        torque = command_from_msg(msg, kind)
         try:
-            validate_command(command.u)
+            validate_command(torque.u)
         except ValueError as exc:
-            self.get_logger().warning(
-                f'ignored {CONTROLLER_TORQUE.name} stamped t = {command.t:.9f} s: {exc}')
-            return
-        self._emit(self.core.on_command(command))
+            self.get_logger().warning(f'ignored {topic} stamped t = {torque.t:.9f} s: {exc}')
+            return None
+        return torque
+
+    def _on_torque(self, msg):
+        command = self._validated(CONTROLLER_TORQUE.name, msg, Command)
+        if command is not None:
+            self._emit(self.core.on_command(command))
+
+    def _on_applied(self, msg):
+        applied = self._validated(APPLIED_TORQUE.name, msg, AppliedTorque)
+        if applied is not None:
+            self._emit(self.core.on_applied(applied))
 
     def _on_heel_strike(self, msg):
         self._emit(self.core.on_heel_strike(heel_strike_from_msg(msg)))

@@ -180,6 +180,6 @@ def heel_strike_from_msg(msg):
         float(msg.contact_x), float(msg.energy_lost))
 
 
-def command_from_msg(msg):
-    """Return the Command dataclass of a compass_walker_msgs/TorqueCommand (unvalidated)."""
-    return Command(stamp_to_ns(msg.header.stamp) / 1e9, _vector(msg.torque))
+def command_from_msg(msg, kind=Command):
+    """Return the Command (or AppliedTorque) of a compass_walker_msgs/TorqueCommand (unvalidated)."""
+    return kind(stamp_to_ns(msg.header.stamp) / 1e9, _vector(msg.torque))

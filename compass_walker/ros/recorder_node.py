@@ -35,7 +35,8 @@ import struct
 import sys
 import time
 
-from compass_walker.topics import CLOCK, CONTROLLER_TORQUE, HEEL_STRIKE, TOPICS, WALKER_STATE
+from compass_walker.topics import APPLIED_TORQUE, CLOCK, CONTROLLER_TORQUE, HEEL_STRIKE, TOPICS
+from compass_walker.topics import WALKER_STATE
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.logging import get_logger
@@ -94,7 +95,8 @@ class RecorderNode(Node):
                 qos(topic.name), raw=True)
         self.gate = StateGate(
             self, self._callback(WALKER_STATE.name),
-            [(name, subscriptions[name]) for name in (CONTROLLER_TORQUE.name, HEEL_STRIKE.name)],
+            [(name, subscriptions[name])
+             for name in (CONTROLLER_TORQUE.name, APPLIED_TORQUE.name, HEEL_STRIKE.name)],
             self.get_parameter('wait_for_publishers').value, raw=True)
         self.get_logger().info(
             f'recording {len(TOPICS)} topics into {output} ({storage}, rosbag2 version '

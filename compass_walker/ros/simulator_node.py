@@ -41,7 +41,7 @@ from compass_walker.components.messages import Command
 from compass_walker.components.simulator import initial_state, LatestCommand, SimulatorCore, ticks
 from compass_walker.components.simulator import validate_command
 from compass_walker.topics import CLOCK, config_fields, CONTROLLER_COMMANDS, CONTROLLER_TORQUE
-from compass_walker.topics import GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES, stamp_ns
+from compass_walker.topics import APPLIED_TORQUE, GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES, stamp_ns
 from compass_walker.topics import WALKER_CONFIG, WALKER_STATE
 from compass_walker_msgs.srv import Reset
 from rcl_interfaces.msg import SetParametersResult
@@ -93,7 +93,7 @@ class SimulatorNode(Node):
         self._throttle = {}
 
         self.out = Outputs(self, (WALKER_CONFIG, CLOCK, WALKER_STATE, JOINT_STATES,
-                                  HEEL_STRIKE, GAIT_FAILURE))
+                                  APPLIED_TORQUE, HEEL_STRIKE, GAIT_FAILURE))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.torque_sub = self._subscribe(CONTROLLER_TORQUE.name, self._on_torque)
         self._subscribe(CONTROLLER_COMMANDS.name, self._on_commands)
@@ -134,6 +134,8 @@ class SimulatorNode(Node):
     def _advance(self, u):
         """Integrate one control period holding ``u``; publish what it produced."""
         result = self.core.tick(Command(self.core.t, u))
+        if result.applied is not None:
+            self.out.publish(result.applied)
         for strike in result.heel_strikes:
             self.out.publish(strike)
         state = result.state

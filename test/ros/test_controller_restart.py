@@ -33,31 +33,37 @@ STEPS = 3
 TIMEOUT = 0.3
 
 
+def _t(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
 def test_controller_killed_and_restarted_mid_run(start_node, ros_node):
     collector = Collector(ros_node, GAIT_METRICS.name, GAIT_FAILURE.name, WALKER_STATE.name)
     parameters = {'control_period': DT, 'steps': STEPS}
-    procs = start_suite(start_node, {**parameters, 'lockstep_timeout': TIMEOUT},
+    # paced at real time (3 steps: 2.5 s), so the kill lands mid-run however loaded the machine
+    procs = start_suite(start_node, {**parameters, 'lockstep_timeout': TIMEOUT,
+                                     'real_time_factor': 1.0},
                         own_subscribers=1, collector=collector, ros_node=ros_node)
     states = collector[WALKER_STATE.name]
-    ros_node.spin_until(lambda: states and states[-1].header.stamp.nanosec >= 400_000_000,
-                        30, 'a state at t >= 0.4 s (mid step 0)')
+    ros_node.spin_until(lambda: states and _t(states[-1]) >= 0.4, 30, 'a state at t >= 0.4 s')
     controller = procs.pop('controller')
     controller.proc.send_signal(signal.SIGKILL)
     controller.proc.wait(10)
 
     warning = procs['simulator'].wait_for_log(
-        r'no /controller/torque for t = ([\d.]+) s \(step 0\) within 0\.3 s; '
+        r'no /controller/torque for t = ([\d.]+) s \(step \d\) within 0\.3 s; '
         r're-publishing the state', timeout=10)
     stalled_at = float(warning.group(1))
     spin_for(ros_node, 2 * TIMEOUT)
-    assert all(s.header.stamp.nanosec / 1e9 <= stalled_at + 1e-9 for s in states[-5:])
+    assert 0.4 <= stalled_at < 2.4, stalled_at  # mid-run
+    assert all(_t(s) <= stalled_at + 1e-9 for s in states[-5:])
     assert procs['simulator'].running() and procs['analyzer'].running()
 
     procs['controller'] = start_node('controller', params_file=PRESET, parameters=parameters)
     ours = wait_for_metrics(ros_node, collector, STEPS, procs)
     assert not collector[GAIT_FAILURE.name]
     assert procs['simulator'].log().count('re-publishing the state') >= 2  # waited meanwhile
-    assert max(s.header.stamp.sec + s.header.stamp.nanosec / 1e9 for s in states) > 2.0
+    ros_node.spin_until(lambda: _t(states[-1]) > 2.0, 20, 'the states of the third step')
 
     reference, failure = run_lockstep(config(DT), STEPS)
     assert failure is None

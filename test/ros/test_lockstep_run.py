@@ -73,6 +73,9 @@ def test_fig8_1ms_equals_standalone_run_and_limit_cycle_and_bag(
     assert len(data.config) == 1 and len(data.gait_metrics) == STEPS
     # every state answered (the final one too: the simulator ignores that answer)
     assert data.torques.stamp_ns.tolist() == data.state.stamp_ns.tolist()
+    # every tick held the command of the state it started from (lockstep)
+    assert data.applied_torques.stamp_ns.tolist() == data.state.stamp_ns[:-1].tolist()
+    assert data.applied_torques.u.tolist() == data.torques.u[:-1].tolist()
     recomputed = as_dicts(analyze(bag))
     assert replay(data).config.control_period == dt  # from /walker/config
     worst_bag = max_relative_difference(recomputed, ours)
@@ -85,7 +88,7 @@ def test_fig8_1ms_equals_standalone_run_and_limit_cycle_and_bag(
     subprocess.run([str(cli), 'analyze', str(bag), '--json', str(out)], check=True,
                    capture_output=True, timeout=60)
     report = json.loads(out.read_text())
-    assert report['torque_topic'] == '/controller/torque'
+    assert report['torque_topic'] == '/walker/applied_torque'
     assert [row['step'] for row in report['steps']] == list(range(STEPS))
     assert report['recorded_comparison']['steps'] == STEPS
     assert report['recorded_comparison']['max_abs_diff'] <= 1e-9

@@ -87,7 +87,7 @@ def test_recorder_starts_and_stops_on_sigint(install_prefix, start_node, tmp_pat
         pytest.skip('compass_walker.ros.recorder_node is not installed yet')
     bag = tmp_path / 'empty_bag'
     proc = start_node('recorder', parameters={'output': str(bag)})
-    proc.wait_for_log(r'recording 10 topics into', timeout=30)
+    proc.wait_for_log(r'recording 11 topics into', timeout=30)
     assert proc.stop(timeout=15) == 0, proc.log()
     assert (bag / 'metadata.yaml').is_file()
 

@@ -30,12 +30,14 @@ import re
 import time
 
 import compass_walker
-from compass_walker.components.messages import Command
+from compass_walker.components.analyzer import AnalyzerCore
+from compass_walker.components.messages import AppliedTorque, Command
 from compass_walker.components.runner import run_lockstep
 from compass_walker.components.simulator import SimulatorCore
-from compass_walker.ros.convert import stamp_to_ns
-from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, GAIT_METRICS, JOINT_STATES
-from compass_walker.topics import WALKER_STATE
+from compass_walker.ros.convert import command_from_msg, heel_strike_from_msg, stamp_to_ns
+from compass_walker.ros.convert import state_from_msg
+from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_FAILURE, GAIT_METRICS
+from compass_walker.topics import HEEL_STRIKE, JOINT_STATES, WALKER_STATE
 from compass_walker_msgs.srv import Reset
 import pytest
 from std_srvs.srv import Trigger
@@ -142,7 +144,8 @@ def _held_torques(joint_states, states):
 
 def test_free_running_at_real_time(start_node, ros_node):
     collector = Collector(ros_node, WALKER_STATE.name, JOINT_STATES.name, CONTROLLER_TORQUE.name,
-                          GAIT_METRICS.name, GAIT_FAILURE.name)
+                          APPLIED_TORQUE.name, HEEL_STRIKE.name, GAIT_METRICS.name,
+                          GAIT_FAILURE.name)
     procs = start_suite(start_node, {'control_period': DT, 'steps': 2, 'lockstep': False,
                                      'real_time_factor': 1.0},
                         own_subscribers=1, collector=collector, ros_node=ros_node)
@@ -161,10 +164,15 @@ def test_free_running_at_real_time(start_node, ros_node):
 
     # every tick integrated exactly the torque it reports holding ...
     joint_states, torques = collector[JOINT_STATES.name], collector[CONTROLLER_TORQUE.name]
+    applied = collector[APPLIED_TORQUE.name]
     ros_node.spin_until(lambda: states[-1].step_index == 2 and len(joint_states) == len(states)
-                        and len(torques) == len(states), 10, 'the final state, all its messages')
+                        and len(torques) == len(states) and len(applied) == len(states) - 1,
+                        10, 'the final state, all its messages')
     held = _held_torques(joint_states, states)
     ticks = [stamp_to_ns(s.header.stamp) for s in states]
+    # /walker/applied_torque (stamped at the tick's start) and /joint_states agree
+    assert [(stamp_to_ns(a.header.stamp), tuple(a.torque)) for a in applied] == \
+        [(start, held[end]) for start, end in itertools.pairwise(ticks)]
     assert ticks == [k * TICK_NS for k in range(len(ticks))]
     sim = SimulatorCore(config(DT), list(states[0].state))
     for k, published in enumerate(states[1:]):
@@ -183,6 +191,18 @@ def test_free_running_at_real_time(start_node, ros_node):
                         r'(?: \(at most \d+ ticks? old\))?(, \d+ held zero torque)?', log)
     assert (int(counted[1]), int(counted[2]), counted[3]) == (late, len(ticks) - 1, None), \
         counted[0]
+
+    # the analyzer integrated the torques held, not the commands: its metrics are those of the
+    # streams replayed in-process (AnalyzerCore, applied torques)
+    analyzer = AnalyzerCore(config(DT))
+    for msg in states:
+        analyzer.on_state(state_from_msg(msg))
+    for msg in applied:
+        analyzer.on_applied(command_from_msg(msg, AppliedTorque))
+    for msg in collector[HEEL_STRIKE.name]:
+        analyzer.on_heel_strike(heel_strike_from_msg(msg))
+    worst = max_relative_difference(ours, as_dicts(analyzer.metrics))
+    assert worst[0] <= SAME_RUN_RTOL, worst
 
     # with every answer in time, free-running is the lockstep run; late ones perturb the gait
     if late == 0:

@@ -181,6 +181,7 @@ def run_with_change(run_config, steps, changes, during_step):
         ana.on_command(result.command)
         tick = sim.tick(result.command)
         assert tick.failure is None, tick.failure
+        ana.on_applied(tick.applied)
         for strike in tick.heel_strikes:
             ana.on_heel_strike(strike)
         state = tick.state
