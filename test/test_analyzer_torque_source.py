@@ -76,3 +76,18 @@ def test_virtual_gravity_pairs_each_state_with_the_law_not_the_applied_torque():
 def test_an_unknown_torque_source_is_refused():
     with pytest.raises(ValueError, match="torque_source must be one of applied, command"):
         AnalyzerCore(CONFIG, "joint_states")
+
+
+def test_the_step_held_back_names_the_missing_ticks(run):
+    messages, _ = run
+    analyzer = AnalyzerCore(CONFIG)
+    feed = {WalkerState: analyzer.on_state, AppliedTorque: analyzer.on_applied,
+            HeelStrike: analyzer.on_heel_strike}
+    assert analyzer.missing_torques() is None
+    for msg in messages:
+        if type(msg) in feed and not _mid_step(msg, AppliedTorque):
+            feed[type(msg)](msg)
+    step, missing = analyzer.missing_torques()
+    assert step == 0 and missing == [pytest.approx(0.6, abs=1e-12)]
+    analyzer.on_applied(next(m for m in messages if _mid_step(m, AppliedTorque)))
+    assert analyzer.missing_torques() is None and len(analyzer.metrics) == STEPS

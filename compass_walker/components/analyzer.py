@@ -106,6 +106,19 @@ class AnalyzerCore:
     def _powers(self, x: tuple, u: tuple[float, float]) -> tuple[float, float]:
         return abs(x[2] * u[0]), abs((x[2] - x[3]) * u[1])
 
+    def missing_torques(self) -> tuple[int, list[float]] | None:
+        """(step, tick stamps without applied torque) of a step whose impact and following state are
+        in but which waits for applied torques; None if no step waits for them."""
+        st = self._start
+        h = self._strikes.get(st.index) if st is not None else None
+        if h is None or self.torque_source != "applied" or not self._state_t \
+                or self._state_t[-1] < h.t - 1e-12:
+            return None
+        i = bisect.bisect_left(self._state_t, h.t - 1e-12)
+        lo = max(bisect.bisect_right(self._state_t, st.t + 1e-12) - 1, 0)  # type: ignore[union-attr]
+        missing = [t for t in self._state_t[lo:i] if t not in self._cmds]
+        return (st.index, missing) if missing else None  # type: ignore[union-attr]
+
     def _ready(self, h: HeelStrike) -> bool:
         """All samples of the step are in: a state at or after the impact, and the held torques
         (applied: of every tick of the step; command: of the tick containing the impact)."""
@@ -113,8 +126,7 @@ class AnalyzerCore:
             return False
         i = bisect.bisect_left(self._state_t, h.t - 1e-12)
         if self.torque_source == "applied":
-            lo = max(bisect.bisect_right(self._state_t, self._start.t + 1e-12) - 1, 0)  # type: ignore[union-attr]
-            return all(t in self._cmds for t in self._state_t[lo:i])
+            return self.missing_torques() is None
         last_before = self._state_t[i - 1] if i else self._start.t  # type: ignore[union-attr]
         return last_before in self._cmds or self._state_t[-1] > h.t + 10 * self.config.control_period
 

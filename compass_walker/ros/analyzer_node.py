@@ -31,6 +31,7 @@ from compass_walker.components.messages import AppliedTorque, Command, GaitMetri
 from compass_walker.components.simulator import validate_command
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
 from compass_walker.topics import VIRTUAL_GRAVITY
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from . import params, spin
@@ -38,6 +39,7 @@ from .convert import command_from_msg, heel_strike_from_msg, Outputs, qos, State
 from .convert import state_from_msg, topic_class
 
 NOTE = 'the analysis uses the model and physical parameters only'
+HELD_BACK_CHECK = 2.0  # s, wall clock: how often a step waiting for applied torques is checked
 
 
 class AnalyzerNode(Node):
@@ -57,7 +59,26 @@ class AnalyzerNode(Node):
                                           (HEEL_STRIKE.name, self._on_heel_strike))]
         self.gate = StateGate(self, self._on_state, needed,
                               self.get_parameter('wait_for_publishers').value)
+        self._waiting = None
+        self.create_timer(HELD_BACK_CHECK, self._check_held_back,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'analysing the {self.config.model} walker')
+
+    def _check_held_back(self):
+        """Warn (once a step) when a step waits for the same applied torques two checks running."""
+        waiting = self.core.missing_torques()
+        if waiting is None:
+            self._waiting = None
+            return
+        step, missing = waiting
+        if self._waiting == (step, missing[0]):
+            self.get_logger().warning(
+                f'step {step} is held back: no {APPLIED_TORQUE.name} for {len(missing)} '
+                f'tick(s) from t = {missing[0]:.6f} s; its metrics, and those after it, wait '
+                'for them (messages lost?)')
+            self._waiting = (step, 'warned')
+        elif self._waiting != (step, 'warned'):
+            self._waiting = (step, missing[0])
 
     def _new_analysis(self, first_state):
         self.core = AnalyzerCore(self.config)
