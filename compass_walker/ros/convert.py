@@ -181,5 +181,5 @@ def heel_strike_from_msg(msg):
 
 
 def command_from_msg(msg, kind=Command):
-    """Return the Command (or AppliedTorque) of a compass_walker_msgs/TorqueCommand (unvalidated)."""
+    """Return the Command (or ``kind``) of a compass_walker_msgs/TorqueCommand (unvalidated)."""
     return kind(stamp_to_ns(msg.header.stamp) / 1e9, _vector(msg.torque))

@@ -23,10 +23,12 @@ state of tick k+1; repeat.  Without the awaited command for
 state, so a (re)started controller picks the run up where it stopped.
 Free-running (``lockstep: false``): one tick per ``control_period /
 real_time_factor`` with the latest valid command (``LatestCommand``: the
-stamped TorqueCommand; ``/controller/commands`` only while /controller/torque has
-no publisher and none has come).  A tick whose own command has not arrived holds the previous one: it is
-counted, warned about (throttled) and summed up when the run ends.  The first
-tick of a run waits for a command (at most ``lockstep_timeout``).
+stamped TorqueCommand; ``/controller/commands`` only while /controller/torque
+has no publisher and none has come).  A tick whose own command has not
+arrived holds the previous one: it is counted, warned about (throttled) and
+summed up when the run ends.  The first tick of a run waits for a command (at
+most ``lockstep_timeout``).  Each tick's held torque is published on
+``/walker/applied_torque``.
 
 A command that is not two finite numbers, or (lockstep) not stamped with the
 awaited tick, is rejected with a logged error and never integrated.  A fall
