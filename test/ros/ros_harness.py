@@ -21,6 +21,7 @@ unique module name (not ``conftest``) so tests can import from it whatever
 other conftest.py files exist.
 """
 
+import ctypes
 import errno
 import fcntl
 import os
@@ -65,6 +66,18 @@ def _lock_domain_id():
 
 
 DOMAIN_ID, _DOMAIN_LOCK_FD = _lock_domain_id()
+_PR_SET_PDEATHSIG = 1
+_PRCTL = ctypes.CDLL(None, use_errno=True).prctl  # resolved here, not in the forked child
+
+
+def _die_with_parent():
+    """
+    In a started node: get SIGKILL when the test process dies (Linux prctl).
+
+    A session killed from outside (a CI timeout) would otherwise leave its
+    nodes publishing on a domain id the next session may take.
+    """
+    _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
 if os.environ.get('ROS_DISTRO', '') == 'humble':
     os.environ.setdefault('ROS_LOCALHOST_ONLY', '1')
@@ -90,7 +103,8 @@ class RosProcess:
         self._log = open(self.log_path, 'wb')  # noqa: SIM115 (closed by stop())
         self.proc = subprocess.Popen(
             self.cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-            env=env, cwd=str(cwd), start_new_session=True)
+            env=env, cwd=str(cwd), start_new_session=True,
+            preexec_fn=_die_with_parent)  # noqa: PLW1509 (only prctl, resolved before the fork)
 
     @property
     def pid(self):
