@@ -100,7 +100,10 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
 
     # reset into a fall: published, logged, the simulator holds and waits
     assert _reset(ros_node, FALLS).success
-    ros_node.spin_until(lambda: failures, 10, 'a gait failure')
+    # topics are not ordered with one another: the failure may come before the states
+    ros_node.spin_until(lambda: failures and any(_t(s) == 0.0 and list(s.state) == FALLS
+                                                 for s in states[held:]),
+                        10, 'a gait failure and the restart')
     assert failures[-1].kind == 'fell_backward'
     assert failures[-1].header.stamp.sec == 0 and 0.18 < _t(failures[-1]) < 0.19
     restart = max(i for i, s in enumerate(states) if _t(s) == 0.0)

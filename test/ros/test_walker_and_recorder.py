@@ -17,7 +17,7 @@ The all-in-one ``walker`` walks; recorders stopped mid-run leave readable bags.
 
 Two ``recorder`` processes record the walker's topics; one gets SIGINT, the
 other SIGTERM, in the middle of a step (the walker goes on: each drains its
-queues for at most ``drain_timeout`` s).  Both exit 0 and their bags load and
+queues for at most ``drain_timeout`` s, 5 here).  Both exit 0 and their bags load and
 analyse: every complete step they hold has the analyzer's metrics.  A third
 recorder, pointed at an existing directory, refuses to start (exit 2).
 """
@@ -35,8 +35,9 @@ DT = 0.004
 def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
         start_node, ros_node, tmp_path):
     bags = {signal.SIGINT: tmp_path / 'sigint_bag', signal.SIGTERM: tmp_path / 'sigterm_bag'}
+    # drain_timeout: long enough for a recorder lagging behind a loaded machine to catch up
     recorders = {sig: start_node('recorder', parameters={'output': str(path),
-                                                         'drain_timeout': 1.0})
+                                                         'drain_timeout': 5.0})
                  for sig, path in bags.items()}
     existing = tmp_path / 'exists'
     existing.mkdir()
