@@ -150,7 +150,12 @@ class UnderactuatedVPDW(Controller):
 
 @dataclass(frozen=True)
 class VirtualAnkle(Controller):
-    """A hip law plus the virtual ankle torque u1 = -M R g sin(theta1) of the rolling effect (Sec. 5.2, Eq. 34)."""
+    """A hip law plus the virtual ankle torque u1 = -M R g sin(theta1) of the rolling effect (Sec. 5.2, Eq. 34).
+
+    For any convex foot the rolling effect is u1 = -M g h'(theta1) (h the foot's support function
+    about the tip, h' = R sin theta1 for the circle): the difference between the rolling-foot and
+    the flat-feet gravity terms, i.e. the weight's moment about the tip acting at the contact point.
+    """
 
     hip_law: Controller = UnderactuatedVPDW()
     name = "virtual_ankle"
@@ -161,12 +166,20 @@ class VirtualAnkle(Controller):
 
     def bind(self, model: CompassModel) -> TorqueFn:
         inner = self.hip_law.bind(model)
-        k = model.params.M * model.params.R * model.params.g
+        k, R, support = model.params.M * model.params.g, model.foot.radius, model.foot.support_sc
+        sin, cos = math.sin, math.cos
+        if R is not None:  # the circle: closed form
+            kR = k * R
 
-        def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+            def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
+                u1, u2 = inner(t1, t2, d1, d2)
+                return u1 - kR * sin(t1), u2
+            return fn
+
+        def fn_general(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
             u1, u2 = inner(t1, t2, d1, d2)
-            return u1 - k * math.sin(t1), u2
-        return fn
+            return u1 - k * support(t1, sin(t1), cos(t1))[1], u2
+        return fn_general
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Inelastic heel strike with leg exchange (Sec. 2.1, 5.3; Eq. 39).
 
-The swing foot (a semicircle of radius R; R = 0 for point or flat feet) hits the ground at
-theta1 + theta2 = 0. Across the impact, with no impulse at the leaving foot, two angular momenta
+The swing foot (``model.foot``: a semicircle of radius R, R = 0 for point or flat feet, or any
+convex symmetric foot) hits the ground at theta1 + theta2 = 0. Across the impact, with no impulse at the leaving foot, two angular momenta
 are conserved: the whole robot's about the new contact point and the former stance leg's about
 the hip. That gives Q+ dtheta+ = Q- dtheta-, and theta+ = (theta2-, theta1-).
 """
@@ -34,30 +34,36 @@ def angular_momenta(model: CompassModel, q_minus: np.ndarray, v_pre: np.ndarray,
                     ) -> tuple[np.ndarray, np.ndarray]:
     """(L_contact, L_leg) before and after impact: the robot's angular momentum about the new
     contact point and the former stance leg's about the hip, for pre-impact rates ``v_pre`` and
-    post-impact rates ``v_post``; each is (2,) or (2, k) and each result has shape (2, k)."""
-    p, R = model.params, model.impact_radius
+    post-impact rates ``v_post``; each is (2,) or (2, k) and each result has shape (2, k).
+
+    Geometry of ``model.foot`` (feet.py): a leg point at distance d from the tip of a leg at theta
+    rolling on its contact point sits at (d sin - h', h + d cos) from it and moves at
+    (h + d cos, h' - d sin) dtheta; for the circle (R theta + (d - R) sin, R + (d - R) cos) in the
+    step frame, velocity (R + (d - R) cos, -(d - R) sin) dtheta."""
+    p, foot = model.params, model.foot
     t1, t2 = float(q_minus[0]), float(q_minus[1])
     s1, c1, s2, c2 = math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2)
+    (h1, v1, _), (h2, v2, _) = foot.support_sc(t1, s1, c1), foot.support_sc(t2, s2, c2)
     a, b, l = p.a, p.b, p.l
-    # positions, pre-impact step frame
-    ps = np.array([R * t1 + (a - R) * s1, R + (a - R) * c1])
-    ph = np.array([R * t1 + (l - R) * s1, R + (l - R) * c1])
+    # positions relative to the old stance contact point
+    ps = np.array([a * s1 - v1, h1 + a * c1])
+    ph = np.array([l * s1 - v1, h1 + l * c1])
     pw = ph - b * np.array([s2, c2])
-    P = np.array([R * t1 + (l - R) * (s1 - s2), 0.0])
+    P = np.array([foot.contact_jump(t1, t2, l), 0.0])
     v_pre = np.asarray(v_pre, dtype=float).reshape(2, -1)
     v_post = np.asarray(v_post, dtype=float).reshape(2, -1)
     ps, ph, pw, P = ps[:, None], ph[:, None], pw[:, None], P[:, None]
     # pre-impact velocities (old stance rolls on its foot)
     w1, w2 = v_pre[0], v_pre[1]
-    vh = np.array([(R + (l - R) * c1) * w1, -(l - R) * s1 * w1])
-    vs = np.array([(R + (a - R) * c1) * w1, -(a - R) * s1 * w1])
+    vh = np.array([(h1 + l * c1) * w1, (v1 - l * s1) * w1])
+    vs = np.array([(h1 + a * c1) * w1, (v1 - a * s1) * w1])
     vw = vh - b * w2 * np.array([[c2], [-s2]])
     L_pre = (p.m * _cross(ps - P, vs) + p.mH * _cross(ph - P, vh) + p.m * _cross(pw - P, vw),
              p.m * _cross(ps - ph, vs))
     # post-impact velocities: the former swing leg (angle t2) rolls on the new contact
     n1, n2 = v_post[0], v_post[1]
-    vh = np.array([(R + (l - R) * c2) * n1, -(l - R) * s2 * n1])
-    vw = np.array([(R + (a - R) * c2) * n1, -(a - R) * s2 * n1])  # new stance mass, at pw
+    vh = np.array([(h2 + l * c2) * n1, (v2 - l * s2) * n1])
+    vw = np.array([(h2 + a * c2) * n1, (v2 - a * s2) * n1])  # new stance mass, at pw
     vs = vh - b * n2 * np.array([[c1], [-s1]])  # new swing mass, at ps
     L_post = (p.m * _cross(ps - P, vs) + p.mH * _cross(ph - P, vh) + p.m * _cross(pw - P, vw),
               p.m * _cross(ps - ph, vs))

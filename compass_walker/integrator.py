@@ -3,23 +3,23 @@
 The stance dynamics are second order, x = (theta, dtheta), and cheap: a closed-form 2x2 solve.
 The cost of a general-purpose integrator is then its per-step overhead, so the stepper here is
 generated once as straight-line Python over float scalars (no arrays, no per-call allocation)
-from the DOP853 tableau (Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.10; coefficients as
-shipped with SciPy). The right-hand side returns the two accelerations followed by ``nq``
+from the DOP853 tableau (Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.10; the coefficients
+of Hairer's dop853.f, in dop853_tableau.py). The right-hand side returns the two accelerations followed by ``nq``
 quadrature integrands (e.g. absolute actuator powers), integrated with the same stages.
 """
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from scipy.integrate._ivp import dop853_coefficients as _dop
+from . import dop853_tableau as _dop
 
-_NS = _dop.N_STAGES  # 12 stages, FSAL-free; stage 12 gives the derivative at the new point
+_NS = _dop.N_STAGES  # 12 stages, FSAL-free; the derivative at the new point is evaluated after them
 
 
 def _generate(nq: int) -> Callable:
     """Source of ``step(f, y, k0, h, rtol, atol) -> (y_new, k_new, err)`` for ``2 + 2 + nq`` states."""
     A, B = _dop.A, _dop.B
-    E3, E5 = _dop.E3, _dop.E5
+    E3, E5 = _dop.E3, _dop.ER
     n = 4 + nq
     lines = ["def step(f, y, k0, h, rtol, atol):",
              "    " + ", ".join(f"y{j}" for j in range(n)) + " = y",
@@ -27,10 +27,10 @@ def _generate(nq: int) -> Callable:
              "    k0_1 = y3",
              "    " + ", ".join(f"k0_{j}" for j in range(2, n)) + ", = k0"]
     for i in range(1, _NS + 1):
-        row = A[i, :i] if i < _NS else B
+        row = A[i] if i < _NS else B
         comb = {}
         for j in range(n if i == _NS else 4):
-            terms = " + ".join(f"{float(row[s])!r}*k{s}_{j}" for s in range(i) if row[s] != 0.0)
+            terms = " + ".join(f"{float(row[s])!r}*k{s}_{j}" for s in range(i) if row.get(s, 0.0) != 0.0)
             comb[j] = f"y{j} + h*({terms})" if terms else f"y{j}"
         if i < _NS:
             lines.append(f"    s0 = {comb[0]}")
@@ -48,8 +48,8 @@ def _generate(nq: int) -> Callable:
     lines.append("    e5 = 0.0")
     lines.append("    e3 = 0.0")
     for j in range(4):
-        t5 = " + ".join(f"{float(E5[s])!r}*k{s}_{j}" for s in range(_NS) if E5[s] != 0.0)
-        t3 = " + ".join(f"{float(E3[s])!r}*k{s}_{j}" for s in range(_NS) if E3[s] != 0.0)
+        t5 = " + ".join(f"{float(E5[s])!r}*k{s}_{j}" for s in range(_NS) if E5.get(s, 0.0) != 0.0)
+        t3 = " + ".join(f"{float(E3[s])!r}*k{s}_{j}" for s in range(_NS) if E3.get(s, 0.0) != 0.0)
         lines.append(f"    sc = atol + rtol*max(abs(y{j}), abs(z{j}))")
         lines.append(f"    a = ({t5})/sc")
         lines.append("    e5 += a*a")

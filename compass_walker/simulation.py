@@ -66,7 +66,8 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
 class HybridStepper:
     """The walker's hybrid state advanced in time: stance integration, heel strikes, failures.
 
-    ``x_origin`` is the world X of the current step frame (whose contact point is at R theta1).
+    ``x_origin`` is the world X of the current step frame (whose contact point is at the rolling
+    travel s(theta1) of the stance foot, R theta1 for the circle).
     The simulator component and :func:`simulate` both drive this one class. Without
     ``quadrature`` the actuator work integrals (and so the specific resistance) are not computed,
     which makes a Poincare-map evaluation cheaper.
@@ -92,7 +93,7 @@ class HybridStepper:
     # ---- bookkeeping ---------------------------------------------------------------------------
     def _begin_step(self) -> None:
         self._t_step, self._x_step = self.t, self.x
-        self._E_step = self.model.point(self.x)[4]
+        self._E_step = self.model.point(self.x).E
         self._X_step = self.com_x()
         self._contact_step = self.contact_x()
         self._work = [0.0, 0.0]
@@ -100,18 +101,18 @@ class HybridStepper:
     def com_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the CoM."""
         x = self.x if x is None else x
-        return self.x_origin + self.model.point(x)[0]
+        return self.x_origin + self.model.point(x).X
 
     def contact_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the stance contact point."""
         x = self.x if x is None else x
-        return self.x_origin + self.model.R_dyn * float(x[0])
+        return self.x_origin + float(self.model.dyn_foot.travel(float(x[0])))
 
     def energy(self, x: Sequence[float] | None = None) -> float:
         """Mechanical energy in the world frame (slope potential continuous across steps)."""
         x = self.x if x is None else x
         p = self.model.params
-        return self.model.point(x)[4] - p.M * p.g * math.sin(self.model.slope) * self.x_origin
+        return self.model.point(x).E - p.M * p.g * math.sin(self.model.slope) * self.x_origin
 
     def _fail(self, kind: FailureKind, t: float, x: Sequence[float], reason: str) -> GaitFailure:
         self.failure = GaitFailure(kind, float(t), self.step_index, reason, tuple(float(v) for v in x[:4]))
@@ -242,19 +243,19 @@ class HybridStepper:
         model, p = self.model, self.model.params
         x_minus: State = tuple(y[:4])  # type: ignore[assignment]
         imp = heel_strike(model, x_minus)
-        E_minus = model.point(x_minus)[4]
+        E_minus = model.point(x_minus).E
+        travel = model.dyn_foot.travel
         dX = self.com_x(x_minus) - self._X_step
         work = (y[4], y[5]) if self.quadrature else (math.nan, math.nan)
         real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
         rec = StepRecord(
             index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,
             x_minus=x_minus, x_plus=imp.x_plus, stance_leg=self.stance_leg, contact_x=self._contact_step,
-            step_length=self.x_origin + model.R_dyn * x_minus[0] + imp.contact_jump - self._contact_step,
+            step_length=self.x_origin + travel(x_minus[0]) + imp.contact_jump - self._contact_step,
             com_advance=dX, restored_energy=E_minus - self._E_step,
             heel_strike_loss=imp.energy_lost, ankle_abs_work=work[0], hip_abs_work=work[1],
             specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf, N=imp.N)
-        R = model.R_dyn
-        self.x_origin += R * x_minus[0] + imp.contact_jump - R * x_minus[1]
+        self.x_origin += travel(x_minus[0]) + imp.contact_jump - travel(x_minus[1])
         self.x, self.t = imp.x_plus, t
         self.stance_leg = 1 - self.stance_leg
         self.step_index += 1
@@ -284,7 +285,7 @@ class _TrajectoryBuffer:
         com[:, 0] += origin
         energy = model.energy(x) - p.M * p.g * math.sin(model.slope) * origin
         return Trajectory(t=a[:, 0], x=x, u=a[:, 5:7], energy=energy, com=com,
-                          contact_x=origin + model.R_dyn * x[:, 0], stance_leg=a[:, 8].astype(int),
+                          contact_x=origin + model.contact_x(x[:, :2]), stance_leg=a[:, 8].astype(int),
                           step=a[:, 7].astype(int))
 
 

@@ -153,12 +153,12 @@ class AnalyzerCore:
             pa, pb = self._powers(xa, u), self._powers(xb, u)
             work[0] += 0.5 * (pa[0] + pb[0]) * (tb - ta)
             work[1] += 0.5 * (pa[1] + pb[1]) * (tb - ta)
-        origin = h.contact_x - model.R_dyn * h.post_impact_state[0]
-        com_x = origin + model.point(h.post_impact_state)[0]
+        origin = h.contact_x - float(model.contact_x(h.post_impact_state[:2]))
+        com_x = origin + model.point(h.post_impact_state).X
         dX = com_x - st.com_x
         period = h.t - st.t
         real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
-        restored = model.point(h.pre_impact_state)[4] - model.point(st.x)[4]
+        restored = model.point(h.pre_impact_state).E - model.point(st.x).E
         m = GaitMetrics(t=h.t, step_index=h.step_index, period=period,
                         step_length=h.contact_x - st.contact_x,
                         com_advance=dX, speed=dX / period if period > 0 else math.nan,

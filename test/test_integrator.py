@@ -1,0 +1,130 @@
+"""The owned DOP853 tableau (dop853_tableau.py) against the Runge-Kutta order conditions, and the
+generated stepper's convergence order.
+
+Order conditions (Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.2, Thm. 2.13): a method has
+order p iff b . Phi(t) = 1 / gamma(t) for every rooted tree t with at most p vertices, where the
+stage vector of t = [t1, ..., tm] is Phi(t) = prod_k A Phi(t_k) (elementwise; 1 for the single
+vertex) and gamma(t) = |t| prod_k gamma(t_k). The 200 trees up to order 8 are generated here.
+"""
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from compass_walker import dop853_tableau as tab
+from compass_walker.integrator import stepper
+
+N = tab.N_STAGES
+A = np.zeros((N, N))
+for i, row in enumerate(tab.A):
+    for j, v in row.items():
+        A[i, j] = v
+c = np.array(tab.C)
+b = np.array([tab.B.get(j, 0.0) for j in range(N)])
+bhh = np.array([tab.BHH.get(j, 0.0) for j in range(N)])
+er = np.array([tab.ER.get(j, 0.0) for j in range(N)])
+e3 = np.array([tab.E3[j] for j in range(N)])
+
+
+@cache
+def trees(n: int) -> tuple:
+    """Rooted trees with n vertices, each a sorted tuple of its subtrees (canonical form)."""
+    if n == 1:
+        return ((),)
+    out = set()
+
+    def forests(total: int, largest: tuple | None) -> list:
+        """Multisets of trees with ``total`` vertices, as non-increasing tuples (no tree > largest)."""
+        if total == 0:
+            return [()]
+        res = []
+        for k in range(1, total + 1):
+            for t in trees(k):
+                if largest is not None and (_key(t) > _key(largest)):
+                    continue
+                res += [(t, *rest) for rest in forests(total - k, t)]
+        return res
+    for f in forests(n - 1, None):
+        out.add(tuple(sorted(f, key=_key)))
+    return tuple(sorted(out, key=_key))
+
+
+def _key(t: tuple) -> tuple:
+    return (_order(t), tuple(_key(s) for s in t))
+
+
+def _order(t: tuple) -> int:
+    return 1 + sum(_order(s) for s in t)
+
+
+def _gamma(t: tuple) -> int:
+    return _order(t) * math.prod(_gamma(s) for s in t)
+
+
+def _phi(t: tuple) -> np.ndarray:
+    out = np.ones(N)
+    for s in t:
+        out = out * (A @ _phi(s))
+    return out
+
+
+def test_tree_counts_are_those_of_the_rooted_trees():
+    assert [len(trees(n)) for n in range(1, 9)] == [1, 1, 2, 4, 9, 20, 48, 115]  # OEIS A000081
+
+
+def test_row_sums_are_the_nodes():
+    np.testing.assert_allclose(A.sum(1), c, rtol=0, atol=1e-14)
+    assert c[0] == 0.0 and c[-1] == 1.0
+
+
+@pytest.mark.parametrize("order", range(1, 9))
+def test_all_order_conditions_up_to_order_8(order):
+    worst = max(abs(b @ _phi(t) * _gamma(t) - 1.0) for t in trees(order))
+    assert worst < 1e-12
+
+
+def test_order_9_conditions_fail():
+    """The method is of order 8 exactly: some order-9 condition is violated (this test can fail)."""
+    worst = max(abs(b @ _phi(t) * _gamma(t) - 1.0) for t in trees(9))
+    assert worst > 1e-6
+
+
+def test_quadrature_conditions_spelled_out():
+    for k in range(8):
+        assert b @ c ** k == pytest.approx(1.0 / (k + 1), abs=1e-13)
+    assert b.sum() == pytest.approx(1.0, abs=1e-15)
+
+
+def test_embedded_error_weights():
+    """ER = b - b_hat with b_hat of order 5 (so ER . Phi(t) = 0 for every tree of order <= 5);
+    bhh is a 3rd-order quadrature, so E3 = b - bhh annihilates c^k for k <= 2 but not all of order 4."""
+    for order in range(1, 6):
+        assert max(abs(er @ _phi(t)) for t in trees(order)) < 1e-12
+    assert max(abs(er @ _phi(t)) for t in trees(6)) > 1e-6
+    for k in range(3):
+        assert bhh @ c ** k == pytest.approx(1.0 / (k + 1), abs=1e-14)
+        assert e3 @ c ** k == pytest.approx(0.0, abs=1e-14)
+    np.testing.assert_allclose(e3, b - bhh, atol=0)
+    assert abs(e3 @ c ** 3) > 1e-4
+
+
+def test_generated_stepper_converges_at_order_8():
+    """The local error of one step on a harmonic oscillator (exact solution known) scales as h^9."""
+    step = stepper(0)
+
+    def f(t1, t2, d1, d2):
+        return -t1, -4.0 * t2
+
+    y0 = (1.0, 0.5, 0.0, 0.0)
+    k0 = f(*y0)
+    errs = []
+    hs = (0.4, 0.2)
+    for h in hs:
+        y, _, _ = step(f, y0, k0, h, 1.0, 1.0)
+        exact = (math.cos(h), 0.5 * math.cos(2 * h), -math.sin(h), -math.sin(2 * h))
+        errs.append(max(abs(a - e) for a, e in zip(y, exact)))
+    rate = math.log2(errs[0] / errs[1])
+    assert 8.5 < rate < 9.7
