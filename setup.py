@@ -114,14 +114,19 @@ DATA_PACKAGES = {k: v for k, v in DATA_PACKAGES.items() if os.path.isdir(v[0])}
 packages = find_packages(include=[package_name, package_name + '.*'])
 packages += sorted(DATA_PACKAGES)
 
-extras = {
-    'bags': ['rosbags>=0.10.11'],
-    'plots': ['matplotlib'],
-}
-# sympy derives the equations of motion independently in test_models.py
-test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots']
-extras['test'] = test_requires
-extras['all'] = sorted({req for reqs in extras.values() for req in reqs})
+# Every command the README shows works after a plain `pip install .`: the figures
+# (matplotlib) and the bags (rosbags, pure Python) are part of the tool, not extras.
+install_requires = [
+    'numpy>=1.21',
+    'scipy>=1.8',
+    'PyYAML',
+    'matplotlib',
+    'rosbags>=0.10.11',
+]
+# sympy derives the equations of motion independently in test_models.py;
+# hypothesis explores the parameter and input space (test_schema.py, test_cli_inputs.py)
+test_requires = ['pytest', 'sympy', 'hypothesis']
+extras = {'test': test_requires}
 
 setup(
     name=package_name,
@@ -147,11 +152,7 @@ setup(
         ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.py'))),
         ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
     ],
-    install_requires=[
-        'numpy>=1.21',
-        'scipy>=1.8',
-        'PyYAML',
-    ],
+    install_requires=install_requires,
     extras_require=extras,
     tests_require=test_requires,
     zip_safe=False,

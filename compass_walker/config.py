@@ -1,64 +1,52 @@
 """One run's configuration, read from the ROS-style params YAML under config/ (``/**: ros__parameters``).
 
 The same file drives the three ROS nodes and the standalone runner, so they build the same
-model, law and initial state.
+model, law and initial state. Every field is validated by :mod:`compass_walker.schema`; the
+physical parameters are a :class:`WalkerParams`, and the flat names of the params file (``mH``,
+``R``, ...) map onto it.
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from .controllers import LAW_NAMES, Controller, make_controller
-from .models import MODEL_NAMES, CompassModel, make_model
+from . import schema
+from .controllers import Controller, make_controller
+from .models import CompassModel, make_model
+from .params import FIELD_NAMES as PARAM_NAMES
 from .params import WalkerParams
+
+MAX_YAML_BYTES = 1 << 20
+"""A params file larger than this (1 MiB) is refused: the presets are under 2 KiB."""
 
 
 @dataclass(frozen=True)
 class WalkerConfig:
-    """Model, law, physical parameters and loop settings of a run (units SI)."""
+    """Model, law, physical parameters and loop settings of a run (units SI, defaults in the schema)."""
 
-    model: str = "semicircular"
-    law: str = "uvpdw"
-    mH: float = 10.0
-    m: float = 5.0
-    a: float = 0.5
-    b: float = 0.5
-    R: float = 0.5
-    g: float = 9.81
-    slope: float = 0.0
-    phi: float = 0.01
-    mu: float = 8.0
-    control_period: float = 0.001
-    lockstep: bool = True
-    real_time_factor: float = 0.0
-    steps: int = 0
-    max_ankle_torque: float = 0.0
-    max_hip_torque: float = 0.0
-    initial_state: tuple[float, ...] = field(default=())  # post-impact state; () = the limit cycle's
+    model: str = schema.default("model")
+    law: str = schema.default("law")
+    params: WalkerParams = field(default_factory=WalkerParams)
+    slope: float = schema.default("slope")
+    phi: float = schema.default("phi")
+    mu: float = schema.default("mu")
+    control_period: float = schema.default("control_period")
+    lockstep: bool = schema.default("lockstep")
+    real_time_factor: float = schema.default("real_time_factor")
+    steps: int = schema.default("steps")
+    max_ankle_torque: float = schema.default("max_ankle_torque")
+    max_hip_torque: float = schema.default("max_hip_torque")
+    initial_state: tuple[float, ...] = schema.default("initial_state")  # post-impact; () = the limit cycle's
 
     def __post_init__(self) -> None:
-        if self.model.replace("_", "-") not in MODEL_NAMES:
-            raise ValueError(f"model must be one of {', '.join(MODEL_NAMES)} (got {self.model!r})")
-        if self.law not in LAW_NAMES:
-            raise ValueError(f"law must be one of {', '.join(LAW_NAMES)} (got {self.law!r})")
-        if not (isinstance(self.control_period, (int, float)) and 1e-5 <= self.control_period <= 0.1):
-            raise ValueError(f"control_period must be in [1e-5, 0.1] s (got {self.control_period!r})")
-        if not (isinstance(self.real_time_factor, (int, float)) and 0.0 <= self.real_time_factor <= 100.0):
-            raise ValueError(f"real_time_factor must be in [0, 100], 0 = as fast as possible "
-                             f"(got {self.real_time_factor!r})")
-        if isinstance(self.steps, bool) or not isinstance(self.steps, int) or self.steps < 0:
-            raise ValueError(f"steps must be an integer >= 0, 0 = unlimited (got {self.steps!r})")
-        if self.initial_state and (len(self.initial_state) != 4
-                                   or not all(math.isfinite(float(v)) for v in self.initial_state)):
-            raise ValueError(f"initial_state must be empty or 4 finite numbers (got {self.initial_state!r})")
-        self.build()  # validates the physics parameters and the model/law pairing
-
-    @property
-    def params(self) -> WalkerParams:
-        return WalkerParams(self.mH, self.m, self.a, self.b, self.R, self.g)
+        if not isinstance(self.params, WalkerParams):
+            raise ValueError(f"params must be a WalkerParams (got {self.params!r})")
+        for f in fields(self):
+            if f.name != "params":
+                object.__setattr__(self, f.name, schema.check(f.name, getattr(self, f.name)))
+        self.build()  # validates the model/law pairing (e.g. flat feet need R = 0)
 
     def build(self) -> tuple[CompassModel, Controller]:
         """The model and the law this configuration describes."""
@@ -68,67 +56,79 @@ class WalkerConfig:
         return model, law
 
     def with_changes(self, **changes: Any) -> WalkerConfig:
-        """A validated copy with some fields changed."""
+        """A validated copy with some fields changed; physical ones by name (``R=0.5``) too."""
+        physical = {k: changes.pop(k) for k in PARAM_NAMES if k in changes}
+        if physical:
+            changes["params"] = changes.get("params", self.params).replace(**physical)
         return replace(self, **changes)
 
     def as_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["initial_state"] = list(self.initial_state)
-        return d
+        """The flat parameter mapping of a params file (``mH``, ..., ``initial_state`` as a list)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d.update(asdict(d.pop("params")), initial_state=list(self.initial_state))
+        return {name: d[name] for name in FIELD_NAMES}
 
 
-FIELD_NAMES = tuple(f.name for f in fields(WalkerConfig))
-
-
-def _coerce(name: str, value: Any) -> Any:
-    default = WalkerConfig.__dataclass_fields__[name].default
-    if name == "initial_state":
-        return tuple(float(v) for v in (value or ()))
-    if isinstance(default, bool):
-        if not isinstance(value, bool):
-            raise ValueError(f"{name} must be true or false (got {value!r})")
-        return value
-    if isinstance(default, int):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{name} must be an integer (got {value!r})")
-        return value
-    if isinstance(default, float):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{name} must be a number (got {value!r})")
-        return float(value)
-    return str(value)
+FIELD_NAMES = schema.names("config")
+"""The flat parameter names of a config, in the schema's order."""
 
 
 def parameters_from_yaml(path: Path) -> dict[str, Any]:
     """The ``ros__parameters`` of a params file: the ``/**`` section merged with every node's."""
+    path = Path(path)
+    try:
+        if not path.is_file():
+            raise ValueError(f"config file {path}: " + ("is a directory" if path.is_dir() else
+                                                         "no such file" if not path.exists() else
+                                                         "not a regular file"))
+        if path.stat().st_size > MAX_YAML_BYTES:
+            raise ValueError(f"config file {path}: larger than {MAX_YAML_BYTES} bytes")
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ValueError(f"config file {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"config file {path} is not UTF-8 text: {exc.reason} at byte {exc.start}") from None
+    try:
+        return parameters_from_text(text)
+    except ValueError as exc:
+        raise ValueError(f"config file {path}: {exc}") from None
+
+
+def parameters_from_text(text: str) -> dict[str, Any]:
+    """The merged ``ros__parameters`` of a params document (see :func:`parameters_from_yaml`)."""
     import yaml
 
     try:
-        doc = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ValueError(f"config file {path}: {exc.strerror}") from exc
+        doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ValueError(f"config file {path} is not valid YAML: {exc}") from exc
+        raise ValueError(f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise ValueError("not valid YAML: nested too deeply") from None
     if not isinstance(doc, dict):
-        raise ValueError(f"config file {path} must map node names to 'ros__parameters'")
+        raise ValueError("must map node names to 'ros__parameters'")
     merged: dict[str, Any] = {}
     for section in sorted(doc, key=lambda k: k != "/**"):
         body = doc[section]
         if isinstance(body, dict) and isinstance(body.get("ros__parameters"), dict):
             merged.update(body["ros__parameters"])
     if not merged:
-        raise ValueError(f"config file {path} has no 'ros__parameters' section")
+        raise ValueError("has no 'ros__parameters' section")
     return merged
 
 
 def config_from_mapping(values: Mapping[str, Any], base: WalkerConfig | None = None) -> WalkerConfig:
-    """A config from parameter values; unknown names are ignored (other nodes' parameters)."""
-    known = {k: _coerce(k, v) for k, v in values.items() if k in FIELD_NAMES}
-    return replace(base or WalkerConfig(), **known)
+    """A config from flat parameter values; unknown names are ignored (other nodes' parameters)."""
+    known = {k: schema.check(k, v) for k, v in values.items() if k in FIELD_NAMES}
+    return (base or WalkerConfig()).with_changes(**known)
 
 
 def load_config(path: Path | None = None, overrides: Mapping[str, Any] | None = None) -> WalkerConfig:
-    """Read ``path`` (or the defaults: Fig. 8 UVPDW) and apply ``overrides``."""
+    """Read ``path`` (or the schema's defaults) and apply ``overrides``."""
     values: dict[str, Any] = parameters_from_yaml(path) if path is not None else {}
     values.update(overrides or {})
-    return config_from_mapping(values)
+    try:
+        return config_from_mapping(values)
+    except ValueError as exc:
+        if path is None or overrides or str(exc).startswith("config file"):
+            raise
+        raise ValueError(f"config file {path}: {exc}") from None

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .models import CompassModel
 
 LAW_NAMES = ("passive", "vpdw", "ctr", "uvpdw", "virtual_ankle")
-PHI_RANGE = (-0.2, 0.2)
+PHI_RANGE = schema.PARAMETERS["phi"].range
 """Allowed virtual slope angles phi (rad)."""
 
 TorqueFn = Callable[[float, float, float, float], "tuple[float, float]"]

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .controllers import Controller
 from .gait import GaitFailure, StepRecord
 from .models import CompassModel
@@ -162,12 +163,10 @@ def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[f
     with a reason when there is no gait nearby.
     """
     if x0 is not None:
-        try:
-            x0 = tuple(float(v) for v in x0)
-        except (TypeError, ValueError):
-            x0 = ()
-        if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
-            raise ValueError("x0 must be None or 4 finite numbers [theta1, theta2, dtheta1, dtheta2]")
+        x0 = schema.require_state("x0", x0)
+    settle_steps = schema.require("settle_steps", settle_steps, "integer", 0, 10_000)
+    max_iter = schema.require("max_iter", max_iter, "integer", 1, 1_000)
+    tol = schema.require("tol", tol, "double", 1e-15, 1e-2)
     P = PoincareMap(model, controller, tolerances)
     errors = []
     for guess in ([x0] if x0 is not None else DEFAULT_GUESSES):

@@ -1,8 +1,9 @@
-"""Physical parameters of the compass-like biped (Table I of the paper)."""
+"""Physical parameters of the compass-like biped (Table I of the paper), validated by the schema."""
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, fields
+
+from . import schema
 
 
 @dataclass(frozen=True)
@@ -10,26 +11,22 @@ class WalkerParams:
     """Masses (kg), lengths (m) and gravity (m/s^2); Table I defaults, R = 0 is point/flat feet.
 
     ``a`` is the distance from the foot (tip) to a leg's mass, ``b`` from the hip to it, so the leg
-    length is ``l = a + b``; ``R`` is the radius of the semicircular feet (Fig. 7).
+    length is ``l = a + b``; ``R`` is the radius of the semicircular feet (Fig. 7). Each value must
+    lie in its physical range of :data:`compass_walker.schema.PARAMETERS` (ValueError names it).
     """
 
-    mH: float = 10.0
-    m: float = 5.0
-    a: float = 0.5
-    b: float = 0.5
-    R: float = 0.0
-    g: float = 9.81
+    mH: float = schema.default("mH")
+    m: float = schema.default("m")
+    a: float = schema.default("a")
+    b: float = schema.default("b")
+    R: float = schema.default("R")
+    g: float = schema.default("g")
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{f.name} must be a finite number (got {value!r})")
-        for name in ("mH", "m", "a", "b", "g"):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"{name} must be > 0 (got {getattr(self, name)!r})")
-        if not 0.0 <= self.R <= self.l:
-            raise ValueError(f"R must be in [0, l] = [0, {self.l:g}] m (got {self.R!r})")
+            object.__setattr__(self, f.name, schema.check(f.name, getattr(self, f.name)))
+        if self.R > self.l:
+            raise ValueError(f"R must be in [0, l] = [0, {self.l:g}] m, l = a + b (got {self.R!r})")
 
     @property
     def l(self) -> float:
@@ -47,3 +44,6 @@ class WalkerParams:
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
+
+
+FIELD_NAMES = tuple(f.name for f in fields(WalkerParams))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .controllers import Controller, ControllerSingularity, TorqueFn
 from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
 from .impact import heel_strike
@@ -297,12 +298,12 @@ def simulate(model: CompassModel, controller: Controller, x0: Sequence[float], s
     period, as the ROS controller does; otherwise it acts continuously. ``sample_dt`` adds uniform
     output samples. A fall ends the run with ``result.failure`` set; nothing raises.
     """
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
-        raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
-    if control_period is not None and not 1e-6 <= control_period <= 1.0:
-        raise ValueError(f"control_period must be in [1e-6, 1] s (got {control_period!r})")
-    if sample_dt is not None and not 1e-6 <= sample_dt <= 1.0:
-        raise ValueError(f"sample_dt must be in [1e-6, 1] s (got {sample_dt!r})")
+    x0 = schema.require_state("x0", x0)
+    steps = schema.require("steps", steps, "integer", 1, 10 ** 9)
+    if control_period is not None:
+        control_period = schema.check("control_period", control_period)
+    if sample_dt is not None:
+        sample_dt = schema.require("sample_dt", sample_dt, "double", 1e-6, 1.0, "s")
     law = controller.bind(model)
     st = HybridStepper(model, x0, tolerances=tolerances)
     buf = _TrajectoryBuffer(st) if record else None

@@ -29,6 +29,7 @@ from .controllers import Controller, make_controller
 from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
 from .models import CompassModel, make_model
 from .params import WalkerParams
+from .pools import process_pool
 
 SWEEPABLE = ("R", "a", "gamma", "phi", "mu")
 HOLDS = ("M", "m")
@@ -272,8 +273,7 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
         return [r for s in spec.series_values for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
-    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                                initargs=(ticks,)) as pool:
+    with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
         futures = [pool.submit(_series_task, spec, s) for s in spec.series_values]
         pending = set(futures)
         while pending:

@@ -43,7 +43,7 @@ def test_paper_presets_describe_the_paper_and_walk(name):
     cfg = load_config(path)
     model, law = cfg.build()
     mname, lname, R, phi, mu, slope = PAPER[name]
-    assert (model.name, cfg.law, cfg.R, cfg.slope) == (mname, lname, R, slope)
+    assert (model.name, cfg.law, cfg.params.R, cfg.slope) == (mname, lname, R, slope)
     if phi is not None:
         assert cfg.phi == phi
     if mu is not None:

@@ -159,7 +159,8 @@ def test_parse_values():
 
 def test_cli_sweep_writes_csv_and_json(tmp_path, capsys):
     csv_path, json_path = tmp_path / "s.csv", tmp_path / "s.json"
-    code = main(["sweep", "--param", "R", "--values", "0,0.5", "--series", "phi", "--series-values", "0.01",
+    code = main(["sweep", "--model", "semicircular", "--control", "uvpdw",
+                 "--param", "R", "--values", "0,0.5", "--series", "phi", "--series-values", "0.01",
                  "--jobs", "1", "--quiet", "--csv", str(csv_path), "--json", str(json_path)])
     assert code == 0
     rows = list(csv.DictReader(csv_path.open()))

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"# bag {data.path}: {len(data.state)} states, {len(data.heel_strikes)} heel strikes; "
           f"torques from {result.torque_topic}")
     print(f"# config from {result.config_source}: {cfg.model} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} "
-          f"slope={cfg.slope:g} R={cfg.R:g} control_period={cfg.control_period:g}")
+          f"slope={cfg.slope:g} R={cfg.params.R:g} control_period={cfg.control_period:g}")
     print_table(COLUMNS, rows)
     comparison = compare(result.metrics, data.gait_metrics)
     if comparison is not None:

@@ -1,38 +1,44 @@
-"""Options shared by the subcommands: model, law and physical parameters, and a YAML config."""
+"""Options shared by the subcommands, generated from the schema: model, law, physical parameters, a YAML config."""
 from __future__ import annotations
 
 import argparse
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .. import schema
 from ..config import WalkerConfig, load_config
+
+_PARSE: dict[str, Callable[[str], Any]] = {"double": float, "integer": int, "string": str}
+
+
+def _choices(param: schema.Param) -> tuple[str, ...] | None:
+    """The allowed strings; a model name also with '_' for '-' (as in the params files)."""
+    allowed = param.allowed
+    if allowed is None or param.name != "model":
+        return allowed
+    return tuple(dict.fromkeys([*allowed, *(n.replace("-", "_") for n in allowed)]))
 
 
 def add_walker_options(p: argparse.ArgumentParser) -> None:
-    """--model/--control/--phi/--mu/--slope and the Table I parameters (defaults from --config or Table I)."""
+    """--model/--control and every other schema parameter with a CLI option (defaults: --config or the schema).
+
+    The values are checked with the config (one check, the schema's: exit 2 naming the parameter).
+    """
     p.add_argument("--config", type=Path, help="ROS-style params YAML (config/*.yaml); options below override it")
-    p.add_argument("--model", choices=("flat", "semicircular", "virtual-flat", "linearized"))
-    p.add_argument("--control", choices=("passive", "vpdw", "ctr", "uvpdw"), help="control law")
-    p.add_argument("--phi", type=float, help="virtual slope angle (rad)")
-    p.add_argument("--mu", type=float, help="CTR torque ratio u1/u2")
-    p.add_argument("--slope", type=float, help="real ground slope (rad), > 0 descends forward")
-    for name, unit in (("mH", "KG"), ("m", "KG"), ("a", "M"), ("b", "M"), ("R", "M"), ("g", "MS2")):
-        p.add_argument(f"--{name}", type=float, metavar=unit)
+    for name in schema.names("cli"):
+        param = schema.PARAMETERS[name]
+        unit = f" ({param.unit})" if param.unit else ""
+        metavar = "{" + ",".join(param.allowed) + "}" if param.allowed else param.unit.replace(" ", "") or "X"
+        p.add_argument(param.option, dest=name, type=_PARSE[param.kind], choices=_choices(param), metavar=metavar,
+                       help=f"{param.description}{unit}; {param.range_text()}; default {param.default!r}")
 
 
 def walker_config(args: argparse.Namespace) -> WalkerConfig:
     """The config file (if any) with the command-line options applied; validated."""
-    overrides: dict[str, Any] = {}
-    for key in ("model", "phi", "mu", "slope", "mH", "m", "a", "b", "R", "g"):
-        value = getattr(args, key, None)
-        if value is not None:
-            overrides[key] = value
-    if getattr(args, "control", None) is not None:
-        overrides["law"] = args.control
-    if overrides.get("model") == "flat" and "R" not in overrides and args.config is None:
-        overrides["R"] = 0.0  # flat feet have no radius; the default config is Fig. 8's R = 0.5
+    overrides = {name: getattr(args, name) for name in schema.names("cli") if getattr(args, name, None) is not None}
     return load_config(args.config, overrides)
 
 

@@ -78,7 +78,7 @@ def _rows(result) -> list[tuple]:
 
 
 def _header(cfg: WalkerConfig, x0: Sequence[float]) -> str:
-    return (f"# {cfg.build()[0].name} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} slope={cfg.slope:g} R={cfg.R:g}  "
+    return (f"# {cfg.build()[0].name} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} slope={cfg.slope:g} R={cfg.params.R:g}  "
             f"x0={[float(v) for v in x0]}")
 
 

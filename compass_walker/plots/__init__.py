@@ -2,7 +2,7 @@
 
 ``render(out_dir)`` writes them all. ``FIGURES`` maps each figure name to the submodule whose
 function of that name draws it (taking the output directory and :class:`Options`, returning the
-written path). matplotlib (``pip install compass_walker[plots]``) is imported only by ``render``
+written path). matplotlib (a dependency) is imported only by ``render``
 and the submodules, so the names can be listed without it.
 """
 from __future__ import annotations

@@ -1,0 +1,52 @@
+"""Output paths checked before a run: a directory where a file goes, a missing parent, no write access."""
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+OUTPUT_FILES = ("csv", "json")
+"""Options naming a file to write (``limit-cycle --json`` is a flag: not a path, skipped)."""
+OUTPUT_DIRS = ("out", "plot")
+"""Options naming a directory to write into (created if missing)."""
+
+
+def _writable_dir(path: Path) -> bool:
+    return path.is_dir() and os.access(path, os.W_OK | os.X_OK)
+
+
+def check_output_file(option: str, path: Path) -> None:
+    """ValueError naming ``option`` and ``path`` unless a file can be written there."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ValueError(f"--{option} {path}: is a directory, expected a file name")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"--{option} {path}: not writable")
+    if not parent.is_dir():
+        raise ValueError(f"--{option} {path}: directory {parent} does not exist")
+    if not path.exists() and not _writable_dir(parent):
+        raise ValueError(f"--{option} {path}: directory {parent} is not writable")
+
+
+def check_output_dir(option: str, path: Path) -> None:
+    """ValueError naming ``option`` and ``path`` unless it is (or can be created as) a writable directory."""
+    if path.exists():
+        if not path.is_dir():
+            raise ValueError(f"--{option} {path}: exists and is not a directory")
+        if not _writable_dir(path):
+            raise ValueError(f"--{option} {path}: directory is not writable")
+        return
+    ancestor = path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not _writable_dir(ancestor):
+        raise ValueError(f"--{option} {path}: cannot be created ({ancestor} is not a writable directory)")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Check every output path option of a parsed command line (see OUTPUT_FILES, OUTPUT_DIRS)."""
+    for names, check in ((OUTPUT_FILES, check_output_file), (OUTPUT_DIRS, check_output_dir)):
+        for name in names:
+            value = getattr(args, name, None)
+            if isinstance(value, Path):
+                check(name, value)
