@@ -15,6 +15,7 @@ class FailureKind(str, Enum):
     NO_HEEL_STRIKE = "no_heel_strike"
     SINGULARITY = "singularity"
     NONFINITE_STATE = "nonfinite_state"
+    EFFORT_LIMIT = "effort_limit"  # more integrator steps in one walking step than Tolerances allows
 
 
 @dataclass(frozen=True)

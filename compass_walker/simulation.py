@@ -25,20 +25,25 @@ class Tolerances:
     rtol: float = 1e-9
     atol: float = 1e-11
     max_step_time: float = 5.0  # s without a heel strike is a failure
+    max_integrator_steps: int = 5000  # integrator steps (accepted or rejected) in one walking step
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("rtol", 1e-14, 1e-2), ("atol", 1e-16, 1e-2), ("max_step_time", 1e-3, 1e4)):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not lo <= v <= hi:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
                 raise ValueError(f"{name} must be in [{lo:g}, {hi:g}] (got {v!r})")
+        n = self.max_integrator_steps
+        if isinstance(n, bool) or not isinstance(n, int) or not 10 <= n <= 10**8:
+            raise ValueError(f"max_integrator_steps must be an integer in [10, 1e8] (got {n!r})")
 
 
 DEFAULT_TOLERANCES = Tolerances()
 
 
 def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature: bool) -> Callable:
-    """Right-hand side: accelerations, then (with ``quadrature``) |ankle power| and |hip power|,
-    for a law or for held torques."""
+    """Right-hand side: accelerations, then (with ``quadrature``) the signed ankle power
+    dtheta1 u1 and hip power dthetaH u2 (Eq. 29's integrand before the absolute value), for a law or
+    for held torques. The powers are smooth; HybridStepper splits their integrals at sign changes."""
     acc = model.accel_fn()
     if callable(torque):
         if not quadrature:
@@ -49,7 +54,7 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
         def fq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
             u1, u2 = torque(t1, t2, d1, d2)
             a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-            return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+            return a1, a2, d1 * u1, (d1 - d2) * u2
         return fq
     u1, u2 = float(torque[0]), float(torque[1])
     if not quadrature:
@@ -59,7 +64,7 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
 
     def gq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
         a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-        return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+        return a1, a2, d1 * u1, (d1 - d2) * u2
     return gq
 
 
@@ -69,7 +74,9 @@ class HybridStepper:
     ``x_origin`` is the world X of the current step frame (whose contact point is at R theta1).
     The simulator component and :func:`simulate` both drive this one class. Without
     ``quadrature`` the actuator work integrals (and so the specific resistance) are not computed,
-    which makes a Poincare-map evaluation cheaper.
+    which makes a Poincare-map evaluation cheaper. With it, the signed powers are integrated with
+    the state and the absolute works of Eq. 29 are sums of |signed work| over the intervals between
+    the powers' zeros, which are located like the heel strike (so |power|'s kink costs no accuracy).
     """
 
     def __init__(self, model: CompassModel, x0: Sequence[float], *, t0: float = 0.0, stance_leg: int = 0,
@@ -95,7 +102,10 @@ class HybridStepper:
         self._E_step = self.model.point(self.x)[4]
         self._X_step = self.com_x()
         self._contact_step = self.contact_x()
-        self._work = [0.0, 0.0]
+        self._work = [0.0, 0.0]  # signed actuator works since 0+ (J)
+        self._seg = [0.0, 0.0]  # signed works at the start of the current constant-sign interval
+        self._abs = [0.0, 0.0]  # absolute works of the closed intervals
+        self._effort = 0  # integrator steps in this walking step
 
     def com_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the CoM."""
@@ -131,6 +141,8 @@ class HybridStepper:
         u_at = torque if callable(torque) else (lambda *_: (float(torque[0]), float(torque[1])))
         done: list[StepRecord] = []
         y = (*self.x, *self._work) if self.quadrature else self.x
+        if self.quadrature:
+            self._close_intervals(y)  # held torques may change sign between calls
         try:
             k = f(*self.x)
         except ControllerSingularity as exc:
@@ -143,6 +155,12 @@ class HybridStepper:
         next_sample = t + sample_dt if sample_dt else math.inf
         while t < t_end:
             hh = min(h, t_end - t, next_sample - t)
+            if hh == h:  # the error control's step, not one cut short at the caller's times
+                self._effort += 1
+                if self._effort > tol.max_integrator_steps:
+                    self._fail(FailureKind.EFFORT_LIMIT, t, y, f"more than {tol.max_integrator_steps} integrator "
+                               "steps in one walking step (Tolerances.max_integrator_steps)")
+                    break
             try:
                 y_new, k_new, err = self._step(f, y, k, hh, tol.rtol, tol.atol)
             except ControllerSingularity as exc:
@@ -161,6 +179,9 @@ class HybridStepper:
             if e0 < 0.0 <= e1 and y_new[0] > 0.0:  # swing foot reaches the ground ahead: heel strike
                 try:
                     tau, y_new = self._locate(f, y, k, hh, y_new)
+                    if self.quadrature:
+                        self._split_at_power_zeros(f, y, k, tau, f(*y_new[:4]))
+                        y_new = (*y_new[:4], *(a + abs(w - s) for a, w, s in zip(self._abs, y_new[4:6], self._seg)))
                 except ControllerSingularity as exc:
                     self._fail(FailureKind.SINGULARITY, t, y, str(exc))
                     break
@@ -181,6 +202,12 @@ class HybridStepper:
                 continue
             if self._check_fall(t, hh, y, y_new):
                 break
+            if self.quadrature:
+                try:
+                    self._split_at_power_zeros(f, y, k, hh, k_new)
+                except ControllerSingularity as exc:
+                    self._fail(FailureKind.SINGULARITY, t, y, str(exc))
+                    break
             t += hh
             if t >= next_sample - 1e-12:
                 next_sample += sample_dt  # type: ignore[operator]
@@ -224,6 +251,45 @@ class HybridStepper:
                 return tau + d, tuple(a + d * b for a, b in zip(y_tau, vel))
             tau += d
         return tau, y_tau
+
+    def _close_intervals(self, y: tuple) -> None:
+        """End the constant-sign intervals of both powers at state ``y``."""
+        for i in (0, 1):
+            self._abs[i] += abs(y[4 + i] - self._seg[i])
+            self._seg[i] = y[4 + i]
+
+    def _split_at_power_zeros(self, f: Callable, y: tuple, k: tuple, h: float, k1: tuple) -> None:
+        """Close an interval wherever an actuator power changes sign within the step of ``h`` from
+        ``y`` (``k``, ``k1``: derivatives at its ends, powers at indices 2 and 3)."""
+        for i in (0, 1):
+            if k[2 + i] * k1[2 + i] < 0.0:
+                w = self._work_at_power_zero(f, y, k, h, i, k1[2 + i])
+                self._abs[i] += abs(w - self._seg[i])
+                self._seg[i] = w
+
+    def _work_at_power_zero(self, f: Callable, y: tuple, k: tuple, h: float, i: int, p1: float) -> float:
+        """Signed work i where power i, of opposite signs at 0 and h, is zero: Illinois regula falsi
+        on re-integrated sub-steps. An error d in the root's time costs only O(d^2) in the work."""
+        a, b, pa, pb, side = 0.0, h, k[2 + i], p1, 0
+        tau_prev, w = math.nan, 0.0
+        for _ in range(40):
+            tau = (a * pb - b * pa) / (pb - pa)
+            y_tau, k_tau, _ = self._step(f, y, k, tau, 1.0, 1.0)
+            p, w = k_tau[2 + i], y_tau[4 + i]
+            if p == 0.0 or abs(tau - tau_prev) <= 1e-10 * h:
+                break
+            tau_prev = tau
+            if (p > 0.0) == (pb > 0.0):
+                b, pb = tau, p
+                if side == -1:
+                    pa *= 0.5
+                side = -1
+            else:
+                a, pa = tau, p
+                if side == 1:
+                    pb *= 0.5
+                side = 1
+        return w
 
     def _check_fall(self, t: float, h: float, y: tuple, y_new: tuple) -> bool:
         model = self.model
