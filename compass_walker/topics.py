@@ -17,6 +17,7 @@ back into ``t`` with :func:`seconds` (``seconds(sec * 10**9 + nanosec)``).
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -127,6 +128,11 @@ def time_fields(t: float) -> Fields:
 
 def _plain(value: Any) -> Any:
     """Plain Python value for a message field: bool, int, float, str, or a list of them."""
+    kind = type(value)
+    if kind is float or kind is str:
+        return value
+    if kind is tuple or kind is list:
+        return [v if type(v) is float else _plain(v) for v in value]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
@@ -141,8 +147,15 @@ def _plain(value: Any) -> Any:
 def _stamped(t: float, body: Any) -> Fields:
     """``header`` (stamp ``t``, empty frame_id) plus the fields of the dataclass ``body`` except ``t``."""
     out: Fields = {"header": {"stamp": time_fields(t), "frame_id": ""}}
-    out.update({f.name: _plain(getattr(body, f.name)) for f in fields(body) if f.name != "t"})
+    for name in _body_fields(type(body)):
+        out[name] = _plain(getattr(body, name))
     return out
+
+
+@functools.cache
+def _body_fields(cls: type) -> tuple[str, ...]:
+    """Names of the message fields of the dataclass ``cls``: all but the time ``t``."""
+    return tuple(f.name for f in fields(cls) if f.name != "t")
 
 
 def _torque_command(t: float, u: list[float]) -> Fields:

@@ -20,7 +20,7 @@ class BagSink:
     def __call__(self, msg: Message) -> None:
         t_ns = stamp_ns(msg.t)
         for topic, fields in to_fields(msg):
-            self.writer.write(topic, t_ns, fields)
+            self.writer.write_fields(topic, t_ns, fields)
 
 
 def record_lockstep(path: str | os.PathLike[str], config: WalkerConfig, steps: int, storage: str = "mcap",

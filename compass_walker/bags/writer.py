@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import sqlite3
+import time
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -19,8 +20,10 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 
 from ..topics import TOPIC_TYPES, TOPICS
+from .cdr import Encoder, compile_encoder
 from .convert import ConversionError, is_integer, to_message
 from .errors import BagExistsError, BagWriteError
+from .storage import Appender
 from .typestore import bag_definitions, build_typestore
 
 if TYPE_CHECKING:
@@ -40,6 +43,10 @@ too; the other topics record none (``ros2 bag play`` then uses its default QoS).
 
 _CDR_HEADERS = (b"\x00\x00", b"\x00\x01")  # CDR big / little endian encapsulation
 
+FLUSH_INTERVAL = 0.5
+"""Default wall-clock seconds between two flushes of the storage to the file (a bag killed by SIGKILL
+loses at most this much plus the message being written)."""
+
 
 class BagWriter:
     """Write the suite's topics (``compass_walker.topics.TOPICS``) into a new bag directory.
@@ -50,10 +57,16 @@ class BagWriter:
     format version, 8 or 9 (default 9 for mcap, 8 for sqlite3); ``distro`` ('jazzy' or 'humble')
     selects the standard message definitions. All topics are registered, with their message
     definitions embedded, when the bag is opened.
+
+    Durability: at the first write ``flush_interval`` wall-clock seconds after the previous flush
+    (and on :meth:`flush`), what was written goes to the file: mcap closes its pending chunk
+    (rosbags also closes one at 1 MiB), sqlite3 commits. A recording killed without closing
+    (SIGKILL, power loss) thus keeps everything up to the last flush, which ``load`` recovers.
     """
 
     def __init__(self, path: str | os.PathLike[str], storage: str = "mcap",
-                 version: int | None = None, distro: str = "jazzy") -> None:
+                 version: int | None = None, distro: str = "jazzy",
+                 flush_interval: float = FLUSH_INTERVAL) -> None:
         if storage not in STORAGES:
             raise ValueError(f"storage must be one of {sorted(STORAGES)}, not {storage!r}")
         version = DEFAULT_VERSIONS[storage] if version is None else version
@@ -63,10 +76,17 @@ class BagWriter:
         self.storage = storage
         self.version = version
         self.distro = distro
+        if not flush_interval > 0:
+            raise ValueError(f"flush_interval must be > 0 s, not {flush_interval!r}")
+        self.flush_interval = float(flush_interval)
         self.typestore = build_typestore(distro)
         self._refuse_existing()
         self._bag: Writer | None = None
+        self._appender: Appender | None = None
         self._connections: dict[str, Connection] = {}
+        self._encoders: dict[str, Encoder] = {}
+        self._next_flush = 0.0
+        self._pending = False
         self._state = "new"
 
     def _refuse_existing(self) -> None:
@@ -92,7 +112,11 @@ class BagWriter:
                 rihs01=self.typestore.hash_rihs01(topic.msgtype),
                 offered_qos_profiles=[LATCHED_QOS] if topic.latched else [])
         self._bag = bag
+        self._appender = Appender(bag)
         self._state = "open"
+        self._encoders = {topic.name: compile_encoder(self.typestore, topic.msgtype) for topic in TOPICS}
+        self._pending = True
+        self.flush()
         return self
 
     def write(self, topic: str, t_ns: int, msg: Any) -> None:
@@ -108,6 +132,16 @@ class BagWriter:
             raise BagWriteError(self.path, f"{topic} ({connection.msgtype}): {err}") from None
         self._write(connection, stamp, self.typestore.serialize_cdr(message, connection.msgtype))
 
+    def write_fields(self, topic: str, t_ns: int, fields: dict[str, Any]) -> None:
+        """Write the complete, plain ``fields`` of :func:`compass_walker.topics.to_fields` at ``t_ns``.
+
+        The fast path of the lockstep recording: the fields are packed by a precompiled CDR encoder
+        (:mod:`.cdr`, the same bytes as :meth:`write` gives) without :meth:`write`'s checks, so
+        they must be what ``to_fields`` returns (every field present, Python values, headers with
+        their stamp). Anything else: use :meth:`write`.
+        """
+        self._write(self._connection(topic), _timestamp(self.path, t_ns), self._encoders[topic](fields))
+
     def write_raw(self, topic: str, t_ns: int, cdr_bytes: bytes | bytearray | memoryview) -> None:
         """Write an already CDR-serialised message (e.g. from rclpy) as is, at ``t_ns``."""
         connection = self._connection(topic)
@@ -119,6 +153,17 @@ class BagWriter:
             raise BagWriteError(self.path, f"{topic}: data does not start with a CDR header")
         self._write(connection, stamp, cdr_bytes)
 
+    def flush(self) -> None:
+        """Put everything written so far into the file (mcap: close the chunk; sqlite3: commit)."""
+        if self._appender is None or not self._pending:
+            return
+        try:
+            self._appender.flush()
+        except (OSError, sqlite3.Error) as err:
+            raise BagWriteError(self.path, f"cannot flush the bag: {err}") from err
+        self._pending = False
+        self._next_flush = time.monotonic() + self.flush_interval
+
     def close(self) -> None:
         """Finish the bag (index, ``metadata.yaml``); closing again does nothing."""
         bag, self._bag = self._bag, None
@@ -126,6 +171,8 @@ class BagWriter:
             return
         self._state = "closed"
         try:
+            assert self._appender is not None
+            self._appender.before_close()
             bag.close()
         except (WriterError, OSError, sqlite3.Error) as err:
             raise BagWriteError(self.path, f"cannot finish the bag: {err}") from err
@@ -147,11 +194,14 @@ class BagWriter:
         return self._connections[topic]
 
     def _write(self, connection: Connection, t_ns: int, data: bytes | bytearray | memoryview) -> None:
-        assert self._bag is not None
+        assert self._appender is not None
         try:
-            self._bag.write(connection, t_ns, data)
+            self._appender.write(connection, t_ns, data)
         except (OSError, sqlite3.Error) as err:
             raise BagWriteError(self.path, f"cannot write {connection.topic}: {err}") from err
+        self._pending = True
+        if time.monotonic() >= self._next_flush:
+            self.flush()
 
 
 def _timestamp(path: Path, t_ns: Any) -> int:
