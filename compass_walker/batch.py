@@ -1,0 +1,466 @@
+"""Many walks at once: the hybrid stepper of simulation.py vectorised over lanes with numpy.
+
+Each lane is one initial condition with its own step size, error history, heel-strike event and
+failure, advanced by the DOP853 tableau of integrator.py (Hairer, Norsett & Wanner, Sec. II.10)
+with the same step-size control, event location and fall guards as
+:class:`~compass_walker.simulation.HybridStepper`, so a lane reproduces the scalar path to the
+integrator's tolerance. The dynamics come from the models' array API (``mass_matrix``, ``bias``),
+the control laws are evaluated on arrays (:func:`array_law`), and the impact map is the one of
+:func:`~compass_walker.impact.heel_strike`, tabulated once per model (:class:`ImpactTable`).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import chebyshev
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from .controllers import (
+    ConstantTorqueRatio,
+    Controller,
+    ControllerSingularity,
+    Passive,
+    Saturated,
+    UnderactuatedVPDW,
+    UniformVirtualGravity,
+    VirtualAnkle,
+)
+from .gait import FailureKind
+from .impact import heel_strike
+from .integrator import initial_step
+from .models import CompassModel
+from .simulation import DEFAULT_TOLERANCES, Tolerances
+
+ArrayLaw = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple]
+"""(theta1, theta2, dtheta1, dtheta2) arrays -> (u1, u2, singular mask)."""
+
+_NS = _dop.N_STAGES
+_A = [np.asarray(_dop.A[i, :i], dtype=float) for i in range(_NS)]
+_B, _E3, _E5 = (np.asarray(v, dtype=float)[:_NS] for v in (_dop.B, _dop.E3, _dop.E5))
+
+
+# ---- control laws and dynamics on arrays -----------------------------------------------------
+def _on_arrays(fn: Callable, fallback: Callable, nargs: int) -> Callable:
+    """``fn`` if it evaluates on numpy arrays (e.g. a linearised model's constant Jacobian), else
+    ``fallback``, its array form built on the model's array API."""
+    probe = np.array([0.1, 0.2])
+    try:
+        out = fn(*(probe,) * nargs)
+        np.broadcast_arrays(*np.atleast_1d(*out)) if isinstance(out, tuple) else np.asarray(out, dtype=float)
+    except TypeError:
+        return fallback
+    return fn
+
+
+def _com_x_rates(model: CompassModel) -> tuple[Callable, Callable]:
+    """Array forms of the model's J_X row and CoM forward velocity (Eqs. 4, 38; Eq. 48 linearised)."""
+    def jx_arrays(t1: np.ndarray, t2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        J = model.com_jacobian(np.stack([t1, t2], -1))
+        return J[..., 0, 0], J[..., 0, 1]
+
+    jx = _on_arrays(model.jx, jx_arrays, 2)
+
+    def xg_dot_arrays(t1: np.ndarray, t2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+        j1, j2 = jx(t1, t2)
+        return j1 * d1 + j2 * d2
+
+    return jx, _on_arrays(model.xg_dot, xg_dot_arrays, 4)
+
+
+def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
+    """The law bound to ``model`` (``controller.bind``), evaluated on arrays of lanes.
+
+    The laws of controllers.py are written here on arrays (a singular denominator marks the lane
+    instead of raising); ``test_batch`` checks each against the bound scalar law. Any other law is
+    evaluated lane by lane through ``bind``.
+    """
+    law = controller.bind(model)  # validates law against model, as the scalar path does
+    p = model.params
+    jx, xg_dot = _com_x_rates(model)
+    tol = controller.singular_tol
+    no = np.zeros(0, dtype=bool)
+
+    if isinstance(controller, Passive):
+        return lambda t1, t2, d1, d2: (np.zeros_like(t1), np.zeros_like(t1), no)
+    if isinstance(controller, UniformVirtualGravity):  # Eq. 12
+        k = p.M * p.g * math.tan(controller.phi)
+
+        def vpdw(t1, t2, d1, d2):
+            j1, j2 = jx(t1, t2)
+            u2 = -k * j2 * np.ones_like(t1)
+            return k * j1 - u2, u2, no
+        return vpdw
+    if isinstance(controller, ConstantTorqueRatio):  # Eq. 16
+        k, mu = p.M * p.g * math.tan(controller.phi), controller.mu
+
+        def ctr(t1, t2, d1, d2):
+            den = (mu + 1.0) * d1 - d2
+            u2 = k * xg_dot(t1, t2, d1, d2) / den
+            return mu * u2, u2, np.abs(den) < tol
+        return ctr
+    if isinstance(controller, UnderactuatedVPDW):  # Eq. 27 (Eq. 49 on the linearised model)
+        k = p.M * p.g * math.tan(controller.phi)
+
+        def uvpdw(t1, t2, d1, d2):
+            dH = d1 - d2
+            return np.zeros_like(t1), k * xg_dot(t1, t2, d1, d2) / dH, np.abs(dH) < tol
+        return uvpdw
+    if isinstance(controller, VirtualAnkle):  # Eq. 34
+        inner, kR = array_law(controller.hip_law, model), p.M * p.R * p.g
+
+        def ankle(t1, t2, d1, d2):
+            u1, u2, bad = inner(t1, t2, d1, d2)
+            return u1 - kR * np.sin(t1), u2, bad
+        return ankle
+    if isinstance(controller, Saturated):
+        inner = array_law(controller.law, model)
+        a, h = controller.max_ankle or math.inf, controller.max_hip or math.inf
+
+        def clipped(t1, t2, d1, d2):
+            u1, u2, bad = inner(t1, t2, d1, d2)
+            return np.clip(u1, -a, a), np.clip(u2, -h, h), bad
+        return clipped
+
+    def per_lane(t1, t2, d1, d2):
+        u = np.zeros((2, t1.size))
+        bad = np.zeros(t1.size, dtype=bool)
+        for i, s in enumerate(zip(t1.tolist(), t2.tolist(), d1.tolist(), d2.tolist())):
+            try:
+                u[:, i] = law(*s)
+            except ControllerSingularity:
+                bad[i] = True
+        return u[0], u[1], bad
+    return per_lane
+
+
+def _dynamics(model: CompassModel, law: ArrayLaw) -> Callable:
+    """y (4, n) -> (ddtheta (2, n), singular mask): M(theta) ddtheta = S u - h (Eqs. 1, 25)."""
+    def f(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u1, u2, bad = law(y[0], y[1], y[2], y[3])
+        if not bad.size:
+            bad = np.zeros(y.shape[1], dtype=bool)
+        yt = y.T
+        M = model.mass_matrix(yt[:, :2])
+        h = model.bias(yt)
+        r1 = u1 + u2 - h[:, 0]  # S u = (u1 + u2, -u2)
+        r2 = -u2 - h[:, 1]
+        M11, M12, M21, M22 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+        det = M11 * M22 - M12 * M21
+        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M21 * r1) / det]), bad
+    return f
+
+
+def _dop853(f: Callable, y: np.ndarray, a0: np.ndarray, h: np.ndarray, rtol: float, atol: float):
+    """One DOP853 step of every lane: (y_new, ddtheta at y_new, error norm, singular mask)."""
+    n = y.shape[1]
+    K = np.empty((_NS, 4, n))
+    K[0, :2], K[0, 2:] = y[2:], a0
+    bad = np.zeros(n, dtype=bool)
+    for i in range(1, _NS):
+        s = y + h * np.tensordot(_A[i], K[:i], axes=1)
+        K[i, :2] = s[2:]
+        K[i, 2:], b = f(s)
+        bad |= b
+    z = y + h * np.tensordot(_B, K, axes=1)
+    sc = atol + rtol * np.maximum(np.abs(y), np.abs(z))
+    e5 = np.sum((np.tensordot(_E5, K, axes=1) / sc) ** 2, axis=0)
+    e3 = np.sum((np.tensordot(_E3, K, axes=1) / sc) ** 2, axis=0)
+    den = e5 + 0.01 * e3
+    with np.errstate(invalid="ignore", divide="ignore"):
+        err = np.where(den > 0.0, np.abs(h) * e5 / np.sqrt(den * 4.0), 0.0)
+    a_new, b = f(z)
+    return z, a_new, err, bad | b
+
+
+# ---- impact ----------------------------------------------------------------------------------
+class ImpactTable:
+    """The heel strike's velocity map dtheta+ = H dtheta- on the section theta1- = -theta2- = alpha.
+
+    H depends on the pre-impact configuration only; on the section that is one angle, so its four
+    entries are Chebyshev-interpolated once per model from :func:`heel_strike` (smooth in alpha;
+    ``test_batch`` checks the table against it to 1e-12). Lanes off the table (alpha outside
+    ``[lo, hi]`` or theta1 + theta2 not at zero) go through ``heel_strike`` itself.
+    """
+
+    def __init__(self, model: CompassModel, lo: float = 0.01, hi: float = 1.3, degree: int = 60) -> None:
+        self.model, self.lo, self.hi = model, lo, hi
+
+        def H(s: np.ndarray) -> np.ndarray:
+            alpha = lo + (s + 1.0) * (hi - lo) / 2.0
+            cols = [[heel_strike(model, (al, -al, *e)).x_plus[2:] for e in ((1.0, 0.0), (0.0, 1.0))]
+                    for al in np.atleast_1d(alpha)]
+            return np.array(cols).transpose(2, 1, 0).reshape(4, -1)  # rows H11, H12, H21, H22
+
+        self.coef = self._fit(H, degree)
+
+    @staticmethod
+    def _fit(H: Callable, degree: int) -> np.ndarray:
+        nodes = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points
+        values = H(nodes)
+        return np.stack([chebyshev.chebfit(nodes, v, degree) for v in values])
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Post-impact states (4, n) from pre-impact states x (4, n), legs exchanged."""
+        t1, t2, d1, d2 = x
+        alpha = 0.5 * (t1 - t2)
+        on = (alpha >= self.lo) & (alpha <= self.hi) & (np.abs(t1 + t2) <= 1e-9)
+        out = np.empty_like(x)
+        out[0], out[1] = t2, t1
+        s = (2.0 * alpha[on] - self.lo - self.hi) / (self.hi - self.lo)
+        H11, H12, H21, H22 = (chebyshev.chebval(s, c) for c in self.coef)
+        out[2, on] = H11 * d1[on] + H12 * d2[on]
+        out[3, on] = H21 * d1[on] + H22 * d2[on]
+        for i in np.flatnonzero(~on):
+            out[:, i] = heel_strike(self.model, x[:, i]).x_plus
+        return out
+
+
+# ---- the walks -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BatchWalk:
+    """What ``n`` walks of up to ``steps`` steps produced, lane by lane.
+
+    ``x_plus[k, i]`` is lane i's post-impact state after its step k and ``period[k, i]`` that
+    step's duration (NaN where the lane did not walk step k). ``failure[i]`` is the FailureKind
+    value of its fall ('' if none) at ``failure_time[i]`` in step ``failure_step[i]``, in state
+    ``failure_state[i]``; ``stopped[i]`` marks a lane ended early by ``stop``.
+    """
+
+    x_plus: np.ndarray
+    period: np.ndarray
+    steps_walked: np.ndarray
+    failure: np.ndarray
+    failure_time: np.ndarray
+    failure_step: np.ndarray
+    failure_state: np.ndarray
+    stopped: np.ndarray
+
+    @property
+    def fell(self) -> np.ndarray:
+        return self.failure != ""
+
+
+def _check_x0(x0: np.ndarray) -> np.ndarray:
+    x0 = np.array(x0, dtype=float, ndmin=2)
+    if x0.ndim != 2 or x0.shape[1] != 4 or not x0.shape[0]:
+        raise ValueError(f"x0 must be an (n, 4) array of states [theta1, theta2, dtheta1, dtheta2] (got shape "
+                         f"{x0.shape})")
+    bad = ~np.all(np.isfinite(x0), axis=1) | np.any(np.abs(x0[:, :2]) >= math.pi / 2, axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"x0 must be finite with angles in (-pi/2, pi/2) rad (lane {i}: {x0[i].tolist()!r})")
+    return x0
+
+
+def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int, *,
+         tolerances: Tolerances = DEFAULT_TOLERANCES,
+         stop: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> BatchWalk:
+    """Walk every post-impact state of ``x0`` (n, 4) up to ``steps`` steps under the law, continuously.
+
+    Lane by lane this is ``simulate(model, controller, x0[i], steps)`` (:class:`HybridStepper`
+    with the same tolerances): same steps, same failures. ``stop(step, x_plus)``, called with the
+    step index and the post-impact states (m, 4) of the lanes that just walked it, returns the
+    lanes to end early (e.g. converged ones).
+    """
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
+    x0 = _check_x0(x0)
+    n, tol = x0.shape[0], tolerances
+    rtol, atol = tol.rtol, tol.atol
+    f = _dynamics(model, array_law(controller, model))
+    impact = ImpactTable(model)
+    hip_guard = _hip_guard(model)
+
+    y = x0.T.copy()
+    a, bad = f(y)
+    scalar_law, scalar_acc = controller.bind(model), model.accel_fn()
+
+    def scalar_f(t1, t2, d1, d2):
+        return scalar_acc(t1, t2, d1, d2, *scalar_law(t1, t2, d1, d2))
+
+    h = np.empty(n)
+    for i in range(n):  # the scalar path's first step (once per lane)
+        if not bad[i]:
+            h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+    t = np.zeros(n)
+    t_step = np.zeros(n)
+    err_prev = np.ones(n)
+    walked = np.zeros(n, dtype=int)
+    out = BatchWalk(x_plus=np.full((steps, n, 4), np.nan), period=np.full((steps, n), np.nan),
+                    steps_walked=walked, failure=np.full(n, "", dtype=object), failure_time=np.full(n, np.nan),
+                    failure_step=np.full(n, -1), failure_state=np.full((n, 4), np.nan),
+                    stopped=np.zeros(n, dtype=bool))
+    active = np.ones(n, dtype=bool)
+
+    def fail(lanes: np.ndarray, kind: FailureKind, when: np.ndarray, state: np.ndarray) -> None:
+        out.failure[lanes] = kind.value
+        out.failure_time[lanes] = when
+        out.failure_step[lanes] = walked[lanes]
+        out.failure_state[lanes] = state.T
+        active[lanes] = False
+
+    if bad.any():
+        fail(np.flatnonzero(bad), FailureKind.SINGULARITY, t[bad], y[:, bad])
+    parked = np.zeros(n, dtype=bool)  # lanes whose step crossed theta1 + theta2 = 0, located in bulk
+    park_y, park_a, park_h, park_y1 = np.empty((4, n)), np.empty((2, n)), np.empty(n), np.empty((4, n))
+    with np.errstate(all="ignore"):
+        while active.any():
+            L = np.flatnonzero(active & ~parked)
+            if L.size:
+                ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail)
+                E = L[ev]
+                park_y[:, E], park_a[:, E], park_h[E], park_y1[:, E] = yL[:, ev], aL[:, ev], hh[ev], y_new[:, ev]
+                parked[E] = True
+            P = np.flatnonzero(parked)
+            if P.size and (P.size == L.size or P.size >= 0.25 * np.count_nonzero(active)):
+                parked[P] = False
+                _heel_strikes(f, impact, P, park_y[:, P], park_a[:, P], park_h[P], park_y1[:, P], t, t_step, y, a,
+                              walked, out, fail, steps, stop, active)
+    return out
+
+
+def _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail):
+    """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the event mask and
+    the step's start and end states, so the heel strikes can be located later in bulk."""
+    yL, aL, hh = y[:, L], a[:, L], h[L]
+    y_new, a_new, err, sing = _dop853(f, yL, aL, hh, rtol, atol)
+    if sing.any():
+        fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing])
+    finite = np.all(np.isfinite(y_new), axis=0)
+    live = ~sing
+    nonfin = live & ~finite
+    if nonfin.any():
+        tiny = nonfin & (hh < 1e-12)
+        fail(L[tiny], FailureKind.NONFINITE_STATE, t[L[tiny]], yL[:, tiny])
+        h[L[nonfin & ~tiny]] = hh[nonfin & ~tiny] * 0.2
+    live &= finite
+    rej = live & (err > 1.0)
+    h[L[rej]] = hh[rej] * np.maximum(0.2, 0.9 * err[rej] ** -0.125)
+    live &= ~rej
+    e0, e1 = yL[0] + yL[1], y_new[0] + y_new[1]
+    ev = live & (e0 < 0.0) & (e1 >= 0.0) & (y_new[0] > 0.0)
+    live &= ~ev
+    # falls within an accepted step (HybridStepper._check_fall)
+    back = live & (y_new[2] <= 0.0) & (yL[2] > 0.0)
+    if back.any():
+        s = yL[2, back] / (yL[2, back] - y_new[2, back])
+        fail(L[back], FailureKind.FELL_BACKWARD, t[L[back]] + s * hh[back],
+             yL[:, back] + s * (y_new[:, back] - yL[:, back]))
+    live &= ~back
+    hip = hip_guard(y_new[0], live)
+    if hip.any():
+        fail(L[hip], FailureKind.HIP_ON_GROUND, t[L[hip]] + hh[hip], y_new[:, hip])
+    live &= ~hip
+    # accepted steps, PI step-size control (Soderlind), order 8
+    A = L[live]
+    t[A] += hh[live]
+    y[:, A], a[:, A] = y_new[:, live], a_new[:, live]
+    e_acc = np.maximum(err[live], 1e-10)
+    h[A] = hh[live] * np.minimum(5.0, np.maximum(0.2, 0.9 * e_acc ** -0.075 * err_prev[A] ** 0.025))
+    err_prev[A] = e_acc
+    late = A[t[A] - t_step[A] > tol.max_step_time]
+    if late.size:
+        fail(late, FailureKind.NO_HEEL_STRIKE, t[late], y[:, late])
+    return ev, yL, aL, hh, y_new
+
+
+def _hip_guard(model: CompassModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """(theta1, mask) -> lanes of the mask whose hip is on or below the ground (``model.hip_height``).
+
+    ``hip_height`` is a float function; it is evaluated only where |theta1| is beyond the smallest
+    stance angle at which it reaches zero on a 1e-3 rad grid, less 0.05 rad.
+    """
+    grid = np.linspace(0.0, math.pi / 2, 1572)
+    down = [th for th in grid if min(model.hip_height(th), model.hip_height(-th)) <= 0.0]
+    reach = (down[0] if down else math.pi / 2) - 0.05
+    height = np.vectorize(model.hip_height, otypes=[float])
+
+    def guard(t1: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        out = np.zeros(mask.shape, dtype=bool)
+        near = np.flatnonzero(mask & (np.abs(t1) >= reach))
+        if near.size:
+            out[near] = height(t1[near]) <= 0.0
+        return out
+    return guard
+
+
+def _locate(f: Callable, y: np.ndarray, a: np.ndarray, h: np.ndarray, y1: np.ndarray):
+    """HybridStepper._locate on lanes: (tau, state at theta1 + theta2 = 0, singular mask)."""
+    e0, e1 = y[0] + y[1], y1[0] + y1[1]
+    g0, g1 = (y[2] + y[3]) * h, (y1[2] + y1[3]) * h
+    s = -e0 / (e1 - e0)
+    on = np.ones(s.size, dtype=bool)
+    for _ in range(8):  # Newton on the Hermite cubic
+        s2, s3 = s * s, s * s * s
+        p = (2 * s3 - 3 * s2 + 1) * e0 + (s3 - 2 * s2 + s) * g0 + (-2 * s3 + 3 * s2) * e1 + (s3 - s2) * g1
+        dp = (6 * s2 - 6 * s) * e0 + (3 * s2 - 4 * s + 1) * g0 + (-6 * s2 + 6 * s) * e1 + (3 * s2 - 2 * s) * g1
+        on &= dp != 0.0
+        s = np.where(on, np.clip(s - p / np.where(on, dp, 1.0), 0.0, 1.0), s)
+    tau = s * h
+    tau_out, y_out = tau.copy(), np.empty_like(y)
+    bad = np.zeros(s.size, dtype=bool)
+    on = np.ones(s.size, dtype=bool)
+    for _ in range(6):  # Newton on re-integrated steps
+        i = np.flatnonzero(on)
+        if not i.size:
+            break
+        y_tau, a_tau, _, b = _dop853(f, y[:, i], a[:, i], tau[i], 1.0, 1.0)
+        if b.any():
+            bad[i[b]] = True
+            on[i[b]] = False
+        e, de = y_tau[0] + y_tau[1], y_tau[2] + y_tau[3]
+        y_out[:, i] = y_tau
+        tau_out[i] = tau[i]
+        flat = de == 0.0
+        on[i[flat]] = False
+        d = -e / np.where(flat, 1.0, de)
+        close = ~flat & (np.abs(d) < 1e-6)
+        c = i[close]
+        if c.size:  # first-order finish: its error is O(d^2)
+            dc = d[close]
+            tau_out[c] = tau[c] + dc
+            y_out[:, c] = y_tau[:, close] + dc * np.concatenate([y_tau[2:, close], a_tau[:, close]])
+            on[c] = False
+        step = ~flat & ~close
+        tau[i[step]] += d[step]
+    last = on  # six Newton steps without the first-order finish: the last tau, its state before it
+    tau_out[last] = tau[last]
+    return tau_out, y_out, bad
+
+
+def _heel_strikes(f, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out, fail, steps, stop, active) -> None:
+    """Locate, apply and book the heel strikes of ``lanes`` (HybridStepper.advance's event branch)."""
+    tau, x_minus, bad = _locate(f, y, a, h, y1)
+    if bad.any():
+        fail(lanes[bad], FailureKind.SINGULARITY, t[lanes[bad]], y[:, bad])
+    ok = ~bad
+    lanes, tau, x_minus = lanes[ok], tau[ok], x_minus[:, ok]
+    if not lanes.size:
+        return
+    t[lanes] += tau
+    x_plus = impact(x_minus)
+    k = walked[lanes]
+    out.x_plus[k, lanes] = x_plus.T
+    out.period[k, lanes] = t[lanes] - t_step[lanes]
+    walked[lanes] += 1
+    t_step[lanes] = t[lanes]
+    back = x_plus[2] <= 0.0
+    if back.any():  # the new stance leg rotates backwards after impact
+        fail(lanes[back], FailureKind.FELL_BACKWARD, t[lanes[back]], x_plus[:, back])
+    go = ~back & (walked[lanes] < steps)
+    active[lanes[~go]] = False
+    if stop is not None and go.any():
+        ended = np.asarray(stop(k[go], x_plus[:, go].T), dtype=bool)
+        out.stopped[lanes[go][ended]] = True
+        active[lanes[go][ended]] = False
+        go[np.flatnonzero(go)[ended]] = False
+    lanes, x_plus = lanes[go], x_plus[:, go]
+    if not lanes.size:
+        return
+    acc, b = f(x_plus)
+    Y[:, lanes], Acc[:, lanes] = x_plus, acc
+    if b.any():
+        fail(lanes[b], FailureKind.SINGULARITY, t[lanes[b]], x_plus[:, b])

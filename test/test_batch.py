@@ -1,0 +1,123 @@
+"""The batched integrator against the scalar path: laws on arrays, the impact table, whole walks."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import compass_walker as cw
+from compass_walker.batch import ImpactTable, array_law, walk
+from compass_walker.controllers import Saturated
+
+
+def _semi(R=0.5):
+    return cw.make_model("semicircular", cw.WalkerParams(R=R))
+
+
+LAWS = [
+    ("flat", 0.0, lambda m: cw.make_controller("vpdw", m, phi=0.02)),
+    ("flat", 0.0, lambda m: cw.make_controller("ctr", m, phi=0.02, mu=8.0)),
+    ("flat", 0.05, lambda m: cw.make_controller("passive", m)),
+    ("semicircular", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
+    ("virtual-flat", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
+    ("linearized", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
+    ("semicircular", 0.0, lambda m: Saturated(cw.make_controller("uvpdw", m, phi=0.03), max_hip=1.5)),
+]
+
+
+@pytest.mark.parametrize("model_name, slope, make", LAWS)
+def test_array_law_equals_the_bound_law(model_name, slope, make):
+    model = cw.make_model(model_name, cw.WalkerParams(R=0.0 if model_name == "flat" else 0.4), slope)
+    law = make(model)
+    rng = np.random.default_rng(3)
+    x = rng.uniform([-0.5, -0.5, -2.0, -2.0], [0.5, 0.5, 2.0, 2.0], (200, 4))
+    x[:5, 3] = x[:5, 2]  # dthetaH = 0: UVPDW's singular point
+    x[5:10, 3] = 9.0 * x[5:10, 2]  # (mu + 1) dtheta1 = dtheta2: CTR's
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u1, u2, bad = array_law(law, model)(*x.T)
+    bad = np.broadcast_to(bad, (200,)) if bad.size else np.zeros(200, bool)
+    bound = law.bind(model)
+    for i, row in enumerate(x):
+        try:
+            ref = bound(*row)
+        except cw.ControllerSingularity:
+            assert bad[i], f"lane {i} is singular for the scalar law"
+            continue
+        assert not bad[i]
+        np.testing.assert_allclose([u1[i] if np.ndim(u1) else u1, u2[i]], ref, rtol=1e-12, atol=1e-12)
+
+
+def test_impact_table_equals_heel_strike():
+    for model in (_semi(0.5), cw.make_model("flat", cw.WalkerParams()), cw.make_model("virtual-flat",
+                                                                                       cw.WalkerParams(R=0.3))):
+        table = ImpactTable(model)
+        rng = np.random.default_rng(1)
+        alpha = rng.uniform(0.02, 1.25, 300)
+        x = np.stack([alpha, -alpha, rng.uniform(0.2, 2.0, 300), rng.uniform(-2.0, 2.0, 300)])
+        x[:, :3] = [[1.4, 0.3, 0.1], [-1.4, -0.2, 0.0], [1.0, 1.0, 1.0], [0.5, 0.5, 0.5]]  # off the table
+        ref = np.array([cw.heel_strike(model, x[:, i]).x_plus for i in range(300)]).T
+        np.testing.assert_allclose(table(x), ref, rtol=0, atol=1e-12)
+
+
+def _compare(model, law, x0, steps):
+    res = walk(model, law, x0, steps)
+    kinds = set()
+    for i, x in enumerate(x0):
+        ref = cw.simulate(model, law, x, steps, record=False)
+        kind = ref.failure.kind.value if ref.failure else ""
+        kinds.add(kind)
+        assert res.failure[i] == kind, f"lane {i}: {res.failure[i]!r} vs scalar {ref.failure}"
+        assert res.steps_walked[i] == len(ref.steps)
+        if ref.steps:
+            xp = np.array([s.x_plus for s in ref.steps])
+            np.testing.assert_allclose(res.x_plus[:len(xp), i], xp, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(res.period[:len(xp), i], [s.period for s in ref.steps], rtol=0, atol=1e-9)
+        assert np.all(np.isnan(res.x_plus[len(ref.steps):, i]))
+        if ref.failure:
+            assert res.failure_step[i] == ref.failure.step_index
+            # where a fall is detected depends on the step sequence; near a law's singular point
+            # the steps shrink and the two paths stop a few 1e-6 rad/s apart
+            np.testing.assert_allclose(res.failure_state[i], ref.failure.state, rtol=0, atol=1e-4)
+    return kinds
+
+
+def test_walks_equal_the_scalar_path_uvpdw_semicircular():
+    model = _semi(0.5)
+    law = cw.make_controller("uvpdw", model, phi=0.01)
+    fp = cw.find_limit_cycle(model, law).fixed_point
+    rng = np.random.default_rng(7)
+    x0 = np.tile(fp, (24, 1))
+    x0[:, 0] += rng.uniform(-0.15, 0.1, 24)
+    x0[:, 1] = -x0[:, 0]
+    x0[:, 2] += rng.uniform(-0.6, 0.6, 24)
+    x0[:, 3] += rng.uniform(-0.8, 0.8, 24)
+    kinds = _compare(model, law, x0, 6)
+    assert "" in kinds and len(kinds) >= 2, f"the random starts should both walk and fail (got {kinds})"
+
+
+def test_walks_equal_the_scalar_path_passive_and_linearized():
+    flat = cw.make_model("flat", cw.WalkerParams(), slope=0.0525)
+    rng = np.random.default_rng(11)
+    x0 = np.column_stack([rng.uniform(-0.35, -0.15, 12), np.zeros(12), rng.uniform(0.6, 1.8, 12),
+                          rng.uniform(-1.0, 1.5, 12)])
+    x0[:, 1] = -x0[:, 0]
+    _compare(flat, cw.make_controller("passive"), x0, 4)
+    lin = cw.make_model("linearized", cw.WalkerParams(R=0.5))
+    _compare(lin, cw.make_controller("uvpdw", lin, phi=0.02), x0[:6], 3)
+
+
+def test_stop_ends_lanes_early():
+    model = _semi(0.5)
+    law = cw.make_controller("uvpdw", model, phi=0.01)
+    fp = cw.find_limit_cycle(model, law).fixed_point
+    res = walk(model, law, np.tile(fp, (3, 1)), 10, stop=lambda k, x: k >= 1)
+    assert list(res.steps_walked) == [2, 2, 2] and res.stopped.all() and not res.fell.any()
+    np.testing.assert_allclose(res.x_plus[1], np.tile(fp, (3, 1)), atol=1e-8)
+
+
+@pytest.mark.parametrize("x0, steps, match", [
+    (np.zeros((2, 3)), 3, "x0 must be an"), ([[0.1, -0.1, np.nan, 0.0]], 3, "lane 0"),
+    ([[2.0, -0.1, 1.0, 0.0]], 3, "angles"), ([[-0.3, 0.3, 1.0, 0.8]], 0, "steps must be")])
+def test_bad_input_is_named(x0, steps, match):
+    model = _semi()
+    with pytest.raises(ValueError, match=match):
+        walk(model, cw.make_controller("uvpdw", model), x0, steps)
