@@ -153,6 +153,11 @@ def _dynamics(model: CompassModel, law: ArrayLaw) -> Callable:
     return f
 
 
+def _comb(c: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """sum_s c[s] K[s] over stages; einsum, not a BLAS call (threaded BLAS is slow on tiny inner sizes)."""
+    return np.einsum("s,sjn->jn", c, K)
+
+
 def _dop853(f: Callable, y: np.ndarray, a0: np.ndarray, h: np.ndarray, rtol: float, atol: float):
     """One DOP853 step of every lane: (y_new, ddtheta at y_new, error norm, singular mask)."""
     n = y.shape[1]
@@ -160,14 +165,14 @@ def _dop853(f: Callable, y: np.ndarray, a0: np.ndarray, h: np.ndarray, rtol: flo
     K[0, :2], K[0, 2:] = y[2:], a0
     bad = np.zeros(n, dtype=bool)
     for i in range(1, _NS):
-        s = y + h * np.tensordot(_A[i], K[:i], axes=1)
+        s = y + h * _comb(_A[i], K[:i])
         K[i, :2] = s[2:]
         K[i, 2:], b = f(s)
         bad |= b
-    z = y + h * np.tensordot(_B, K, axes=1)
+    z = y + h * _comb(_B, K)
     sc = atol + rtol * np.maximum(np.abs(y), np.abs(z))
-    e5 = np.sum((np.tensordot(_E5, K, axes=1) / sc) ** 2, axis=0)
-    e3 = np.sum((np.tensordot(_E3, K, axes=1) / sc) ** 2, axis=0)
+    e5 = np.sum((_comb(_E5, K) / sc) ** 2, axis=0)
+    e3 = np.sum((_comb(_E3, K) / sc) ** 2, axis=0)
     den = e5 + 0.01 * e3
     with np.errstate(invalid="ignore", divide="ignore"):
         err = np.where(den > 0.0, np.abs(h) * e5 / np.sqrt(den * 4.0), 0.0)
