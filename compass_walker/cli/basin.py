@@ -1,0 +1,125 @@
+"""``compass-walker basin``: basins of attraction of gaits on a slice of the post-impact section."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import yaml
+
+from ..basin import CLASSES, SECTION, BasinSpec, compute_basin, plot, save_npz, write_csv
+from ..config import FIELD_NAMES, WalkerConfig, config_from_mapping
+from ..distributed import SCHEDULER_HELP, check_scheduler
+from ..limit_cycle import NoGaitFound
+from ..sweep import Progress, default_jobs
+from . import EXIT_NO_GAIT, EXIT_OK
+from .common import add_walker_options, dump_json, walker_config
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("basin", help="basin of attraction of a gait on a 2-D slice of the Poincare section",
+                       description="Walk every point of a grid on a slice of the post-impact section "
+                                   "(theta2+ = -theta1+; the third coordinate at the gait's fixed point) up "
+                                   "to --steps steps and classify it: converged to the gait, fell (with the "
+                                   "failure kind), other attractor or undecided. Writes OUT.png, OUT.npz and "
+                                   "OUT.csv and prints the converged fraction of each case.")
+    add_walker_options(p)
+    p.add_argument("--x-axis", choices=SECTION, default="theta1", help="varied section coordinate (default theta1)")
+    p.add_argument("--y-axis", choices=SECTION, default="dtheta1", help="second one (default dtheta1)")
+    p.add_argument("--x-range", metavar="LO:HI", help="absolute range of --x-axis (default: fixed point +- "
+                   "0.12 rad or 0.6 rad/s for dtheta1, 1.5 rad/s for dtheta2)")
+    p.add_argument("--y-range", metavar="LO:HI", help="absolute range of --y-axis (default as --x-range)")
+    p.add_argument("--grid", default="41", metavar="N[xM]", help="grid points along x (and y), default 41")
+    p.add_argument("--steps", type=int, default=50, help="steps walked per initial condition (default 50)")
+    p.add_argument("--tol", type=float, default=1e-3,
+                   help="converged: within this distance (inf-norm on the section) of the fixed point")
+    p.add_argument("--case", action="append", metavar="'KEY=VALUE ...'",
+                   help="one basin per --case, the options above changed by these config keys (e.g. "
+                        "--case R=0 --case R=0.25): one panel each, side by side")
+    p.add_argument("--out", type=Path, required=True, help="output prefix: writes OUT.png, OUT.npz, OUT.csv")
+    p.add_argument("--title", default="", help="figure title")
+    p.add_argument("--jobs", type=int, help="local worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(run=run)
+
+
+def parse_range(text: str | None, name: str) -> tuple[float, float] | None:
+    """'LO:HI' -> (LO, HI)."""
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ValueError(f"{name} must be LO:HI with two numbers (got {text!r})") from None
+    return lo, hi
+
+
+def parse_grid(text: str) -> tuple[int, int]:
+    """'N' or 'NxM' -> (nx, ny)."""
+    try:
+        parts = [int(v) for v in text.lower().split("x")]
+    except ValueError:
+        parts = []
+    if len(parts) not in (1, 2):
+        raise ValueError(f"grid must be N or NxM with integers (got {text!r})")
+    return parts[0], parts[-1]
+
+
+def parse_case(text: str, base: WalkerConfig) -> WalkerConfig:
+    """'KEY=VALUE KEY=VALUE' (config keys, YAML values) applied to ``base``."""
+    values = {}
+    for item in text.split():
+        key, sep, value = item.partition("=")
+        if not sep or key not in FIELD_NAMES:
+            raise ValueError(f"case must be space-separated KEY=VALUE with KEY among {', '.join(FIELD_NAMES)} "
+                             f"(got {item!r} in {text!r})")
+        values[key] = yaml.safe_load(value)
+    if not values:
+        raise ValueError("case must set at least one KEY=VALUE")
+    return config_from_mapping(values, base)
+
+
+def run(args: argparse.Namespace) -> int:
+    base = walker_config(args)
+    nx, ny = parse_grid(args.grid)
+    spec = BasinSpec(args.x_axis, args.y_axis, parse_range(args.x_range, "x-range"),
+                     parse_range(args.y_range, "y-range"), nx, ny, args.steps, args.tol)
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
+    scheduler = check_scheduler(args.scheduler)
+    cases = [(c, parse_case(c, base)) for c in args.case] if args.case else [("", base)]
+    jobs = args.jobs or default_jobs()
+    basins, missing = [], []
+    progress = None if args.quiet else Progress(len(cases), "basin cases")
+    for text, cfg in cases:
+        label = text or f"{cfg.model}, {cfg.law}, R = {cfg.R:g} m"
+        try:
+            b = compute_basin(cfg, spec, label=label, scheduler=scheduler, jobs=jobs)
+        except NoGaitFound as exc:
+            print(f"{label}: no gait ({exc.reason})")
+            missing.append({"case": label, "reason": exc.reason})
+            continue
+        finally:
+            if progress is not None:
+                progress.advance()
+        basins.append(b)
+        counts = b.counts()
+        falls = ", ".join(f"{k[5:]} {v}" for k, v in counts.items() if k.startswith("fell:") and v)
+        print(f"{label}: converged fraction {b.converged_fraction:.4f} ({counts['converged']}/{b.cls.size}); "
+              f"fell {counts['fell']} ({falls or 'none'}), other attractor {counts['other_attractor']}, "
+              f"undecided {counts['undecided']}; gait max |floquet| {b.max_floquet:.3f}, speed {b.speed:.3f} m/s")
+    if not basins:
+        return EXIT_NO_GAIT
+    out = args.out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    paths = [plot(out.with_suffix(".png"), basins, args.title), out.with_suffix(".npz"), out.with_suffix(".csv")]
+    save_npz(paths[1], basins)
+    write_csv(paths[2], basins)
+    out.with_suffix(".json").write_text(dump_json({
+        "classes": list(CLASSES), "spec": spec.__dict__, "no_gait": missing,
+        "cases": [{"label": b.label, "config": b.config.as_dict(), "converged_fraction": b.converged_fraction,
+                   "counts": b.counts(), "fixed_point": b.fixed_point.tolist(), "max_floquet": b.max_floquet,
+                   "speed": b.speed} for b in basins]}) + "\n")
+    for p in paths:
+        print(p)
+    return EXIT_OK
