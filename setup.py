@@ -117,9 +117,10 @@ packages += sorted(DATA_PACKAGES)
 extras = {
     'bags': ['rosbags>=0.10.11'],
     'plots': ['matplotlib'],
+    'dask': ['dask[distributed]'],  # --scheduler: basin, stability-map, sweep on a Dask cluster
 }
 # sympy derives the equations of motion independently in test_models.py
-test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots']
+test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots'] + extras['dask']
 extras['test'] = test_requires
 extras['all'] = sorted({req for reqs in extras.values() for req in reqs})
 

@@ -259,11 +259,19 @@ def default_jobs() -> int:
         return os.cpu_count() or 1
 
 
-def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None) -> list[SweepRow]:
-    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process).
+def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
+              scheduler: str | None = None) -> list[SweepRow]:
+    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process),
+    or one task per series on the Dask cluster at ``scheduler``.
 
     Rows come back in series order, each series in value order.
     """
+    if scheduler is not None:
+        from .distributed import run_tasks
+        n = len(spec.values)
+        done = (lambda _i: progress.advance(n)) if progress is not None else None
+        return [r for rows in run_tasks(run_series, [(spec, s) for s in spec.series_values], scheduler=scheduler,
+                                        done=done) for r in rows]
     jobs = min(default_jobs() if jobs is None else jobs, len(spec.series_values))
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
