@@ -2,17 +2,17 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import yaml
 
 from ..basin import CLASSES, SECTION, BasinSpec, compute_basin, plot, save_npz, write_csv
 from ..config import FIELD_NAMES, WalkerConfig, config_from_mapping
-from ..distributed import SCHEDULER_HELP, check_scheduler
+from ..distributed import check_scheduler
 from ..limit_cycle import NoGaitFound
 from ..sweep import Progress, default_jobs
 from . import EXIT_NO_GAIT, EXIT_OK
 from .common import add_walker_options, dump_json, walker_config
+from .outputs import add_output_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -35,11 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--case", action="append", metavar="'KEY=VALUE ...'",
                    help="one basin per --case, the options above changed by these config keys (e.g. "
                         "--case R=0 --case R=0.25): one panel each, side by side")
-    p.add_argument("--out", type=Path, required=True, help="output prefix: writes OUT.png, OUT.npz, OUT.csv")
-    p.add_argument("--title", default="", help="figure title")
-    p.add_argument("--jobs", type=int, help="local worker processes (default: all cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_output_options(p, "local worker processes (default: all cores)")
     p.set_defaults(run=run)
 
 

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from ..distributed import SCHEDULER_HELP, check_scheduler
+from ..distributed import check_scheduler
 from ..stability_map import compute_map, plot, save
 from ..sweep import SWEEPABLE, Progress, parse_values
 from . import EXIT_OK
 from .common import add_walker_options, walker_config
+from .outputs import add_output_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -21,11 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--x-values", required=True, help="its values, e.g. 0.1:1:19")
     p.add_argument("--y", required=True, choices=SWEEPABLE, help="parameter across the rows")
     p.add_argument("--y-values", required=True, help="its values, e.g. 0.005:0.03:6")
-    p.add_argument("--out", type=Path, required=True, help="output prefix: writes OUT.png, OUT.npz, OUT.csv")
-    p.add_argument("--title", default="", help="figure title")
-    p.add_argument("--jobs", type=int, help="local worker processes, one row each (default: all cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_output_options(p, "local worker processes, one row each (default: all cores)")
     p.set_defaults(run=run)
 
 
