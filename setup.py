@@ -123,10 +123,13 @@ install_requires = [
     'matplotlib',
     'rosbags>=0.10.11',
 ]
+extras = {
+    'dask': ['dask[distributed]'],  # --scheduler: basin, stability-map, sweep on a Dask cluster
+}
 # sympy derives the equations of motion independently in test_models.py;
 # hypothesis explores the parameter and input space (test_schema.py, test_cli_inputs.py)
-test_requires = ['pytest', 'sympy', 'hypothesis']
-extras = {'test': test_requires}
+test_requires = ['pytest', 'sympy', 'hypothesis'] + extras['dask']
+extras['test'] = test_requires
 
 setup(
     name=package_name,
