@@ -13,25 +13,27 @@
 # limitations under the License.
 
 """
-Packaging of compass_walker for plain pip (no ROS) and for colcon (ament_python).
+Packaging of compass_walker for plain pip (no ROS) and for ROS 2 (ament_python).
 
-One setup.py serves two layouts:
+One setup.py serves every install route:
 
-* plain ``pip install .`` / ``pip install -e .`` (wheel or PEP 660 editable build):
-  the console script ``compass-walker`` goes where pip puts scripts (the
-  environment's ``bin/``, on PATH).  rclpy is never needed.
-* ``colcon build`` (ament_python): colcon runs ``setup.py install`` (or
-  ``develop`` for ``--symlink-install``), not a wheel build, with the
-  environment variable ``COLCON`` set (colcon-core sets ``os.environ['COLCON'] = '1'`` for every
-  subprocess since 2020).  Only then the scripts go to
-  ``<install>/lib/compass_walker/`` (where ``ros2 run`` looks) and the ROS
-  node executables (simulator, controller, analyzer, walker, recorder) are
-  added.
+* ``pip install .`` (a wheel build): the console script ``compass-walker`` goes
+  where pip puts scripts (the environment's ``bin/``, on PATH); the ROS node
+  executables are left out of the wheel (generic names such as ``simulator``
+  do not belong on PATH).  rclpy is never needed.
+* ``setup.py install`` -- colcon without ``--symlink-install``, or a release
+  tool (``setup.py install --root R --prefix P``, no colcon): setup.cfg's
+  ``[install] install_scripts`` (the ros2/examples ament_python convention)
+  puts ``compass-walker`` and the node executables (simulator, controller,
+  analyzer, walker, recorder) in ``<prefix>/lib/compass_walker/``, where
+  ``ros2 run`` looks.
+* ``setup.py develop`` -- colcon ``--symlink-install`` (environment variable
+  ``COLCON`` set by colcon-core): setup.cfg's ``[develop] script_dir``, the
+  same directory.  Without ``COLCON`` a ``develop`` is pip's legacy editable
+  install (``pip install -e .`` on setuptools < 64, e.g. Ubuntu 22.04's 59.6):
+  there setup.cfg's script_dir would hide the CLI in lib/compass_walker, so it
+  is dropped and the layout is pip's (CLI only, in ``bin/``).
 
-The usual ament template puts ``script_dir``/``install_scripts`` in setup.cfg
-instead; that breaks ``pip install -e .`` on setuptools < 64 (Ubuntu 22.04) and
-any direct ``setup.py install``/``develop`` outside colcon (scripts land in
-``<prefix>/lib/compass_walker``, off PATH), so it is done here conditionally.
 ``COMPASS_WALKER_ROS_LAYOUT=1`` (or ``0``) forces the ROS (or plain) layout.
 
 The message definitions in ``msg_defs/msg`` (the ``compass_walker_msgs``
@@ -47,11 +49,10 @@ import sys
 
 from setuptools import find_packages, setup
 from setuptools.command.develop import develop as _develop
-from setuptools.command.install import install as _install
 
 package_name = 'compass_walker'
 
-# Where `ros2 run <package> <executable>` looks: <prefix>/lib/<package>/.
+# Where `ros2 run <package> <executable>` looks: <prefix>/lib/<package>/ (setup.cfg).
 ROS_SCRIPT_DIR = '$base/lib/' + package_name
 
 ROS_EXECUTABLES = [
@@ -62,38 +63,35 @@ ROS_EXECUTABLES = [
     'recorder = compass_walker.ros.recorder_node:main',
 ]
 
-
 # Commands of a PEP 517/660 build (pip): never the ROS layout, even when pip
 # itself runs under colcon (e.g. a test that pip-installs the package).
 WHEEL_COMMANDS = {'bdist_wheel', 'dist_info', 'editable_wheel'}
 
 
-def ros_layout():
-    """Return True when building for a ROS install space (colcon)."""
-    forced = os.environ.get('COMPASS_WALKER_ROS_LAYOUT', '').strip().lower()
-    if forced:
-        return forced not in ('0', 'false', 'no', 'off')
-    if WHEEL_COMMANDS.intersection(sys.argv[1:]):
-        return False
+def under_colcon():
+    """Return True when colcon drives this build (colcon-core sets COLCON=1)."""
     return os.environ.get('COLCON', '') not in ('', '0')
 
 
-class install(_install):
-    """`setup.py install` that puts scripts in lib/<package> under colcon."""
-
-    def finalize_options(self):
-        # An explicit --install-scripts (or bdist_wheel's own setting) wins.
-        if self.install_scripts is None and ros_layout():
-            self.install_scripts = ROS_SCRIPT_DIR
-        super().finalize_options()
+def ros_layout(argv=None):
+    """Return True for a ROS install space: setup.py install, or develop under colcon."""
+    forced = os.environ.get('COMPASS_WALKER_ROS_LAYOUT', '').strip().lower()
+    if forced:
+        return forced not in ('0', 'false', 'no', 'off')
+    commands = set(sys.argv[1:] if argv is None else argv)
+    if commands & WHEEL_COMMANDS:
+        return False
+    return 'develop' not in commands or under_colcon()
 
 
 class develop(_develop):
-    """`setup.py develop` (colcon --symlink-install) with the same rule."""
+    """`setup.py develop`: setup.cfg's script_dir only for the ROS layout (see the docstring)."""
 
     def finalize_options(self):
-        if getattr(self, 'script_dir', None) is None and ros_layout():
-            self.script_dir = ROS_SCRIPT_DIR
+        if not ros_layout() and self.script_dir in (None, ROS_SCRIPT_DIR):
+            # pip's legacy editable install: the default scripts dir (on PATH), not setup.cfg's
+            self.script_dir = None
+            self.distribution.get_command_obj('install').install_scripts = None
         super().finalize_options()
 
 
@@ -146,6 +144,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.py'))),
         ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
+        ('share/' + package_name + '/rviz', sorted(glob.glob('rviz/*.rviz'))),
     ],
     install_requires=[
         'numpy>=1.21',
@@ -155,7 +154,7 @@ setup(
     extras_require=extras,
     tests_require=test_requires,
     zip_safe=False,
-    cmdclass={'install': install, 'develop': develop},
+    cmdclass={'develop': develop},
     entry_points={'console_scripts': console_scripts},
     classifiers=[
         'License :: OSI Approved :: Apache Software License',
