@@ -13,6 +13,7 @@ from rosbags.highlevel import AnyReader
 
 from compass_walker.bags import BagContentError, BagExistsError, BagSink, BagWriter, analyze, load, record_lockstep
 from compass_walker.bags.analysis import METRIC_FIELDS, compare, replay
+from compass_walker.components.joint_states import JOINT_NAMES
 from compass_walker.components.messages import (
     Command,
     GaitFailureEvent,
@@ -122,7 +123,7 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     applied = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist())
                for _, m in decoded["/walker/applied_torque"]]
     assert applied == commanded
-    assert decoded["/joint_states"][0][1].name == ["leg0_ankle", "leg1_ankle", "hip"]
+    assert decoded["/joint_states"][0][1].name == list(JOINT_NAMES)
 
 
 def test_stamps_and_log_times_are_the_simulation_time(runs: dict) -> None:

@@ -9,7 +9,7 @@ import importlib
 import os
 import sys
 
-SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze")
+SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze", "urdf")
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
 

@@ -31,6 +31,7 @@ import time
 
 import compass_walker
 from compass_walker.components.analyzer import AnalyzerCore
+from compass_walker.components.joint_states import joint_efforts
 from compass_walker.components.messages import AppliedTorque, Command
 from compass_walker.components.runner import run_lockstep
 from compass_walker.components.simulator import SimulatorCore
@@ -132,16 +133,23 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
         assert proc.stop() == 0, (name, proc.log())
 
 
-def _held_torques(joint_states, states):
-    """The torques [u1, u2] the simulator held over the tick ending at each stamp (ns).
+def _held_torques(applied, joint_states, states):
+    """
+    Return the torques [u1, u2] the simulator held over the tick ending at each stamp (ns).
 
-    /joint_states carries them as efforts on the physical joints of the stance leg of that
-    stamp (compass_walker.components.joint_states)."""
+    /walker/applied_torque stamps them with the tick's start; /joint_states carries them as
+    efforts on the physical joints (S u in leg order for the stance leg of its stamp,
+    compass_walker.components.joint_states): both must agree.
+    """
+    ticks = [stamp_to_ns(s.header.stamp) for s in states]
+    applied_at = {stamp_to_ns(a.header.stamp): tuple(a.torque) for a in applied}
+    assert sorted(applied_at) == ticks[:-1]
+    held = {end: applied_at[start] for start, end in itertools.pairwise(ticks)}
     stance = {stamp_to_ns(s.header.stamp): s.stance_leg for s in states}
-    held = {}
     for js in joint_states:
-        t_ns, effort = stamp_to_ns(js.header.stamp), list(js.effort)
-        held[t_ns] = (effort[0], -effort[2]) if stance[t_ns] == 0 else (effort[1], effort[2])
+        t_ns = stamp_to_ns(js.header.stamp)
+        if t_ns in held:
+            assert list(js.effort) == list(joint_efforts(held[t_ns], stance[t_ns])), t_ns
     return held
 
 
@@ -171,11 +179,8 @@ def test_free_running_at_real_time(start_node, ros_node):
     ros_node.spin_until(lambda: states[-1].step_index == 2 and len(joint_states) == len(states)
                         and len(torques) == len(states) and len(applied) == len(states) - 1,
                         10, 'the final state, all its messages')
-    held = _held_torques(joint_states, states)
+    held = _held_torques(applied, joint_states, states)
     ticks = [stamp_to_ns(s.header.stamp) for s in states]
-    # /walker/applied_torque (stamped at the tick's start) and /joint_states agree
-    assert [(stamp_to_ns(a.header.stamp), tuple(a.torque)) for a in applied] == \
-        [(start, held[end]) for start, end in itertools.pairwise(ticks)]
     assert ticks == [k * TICK_NS for k in range(len(ticks))]
     sim = SimulatorCore(config(DT), list(states[0].state))
     for k, published in enumerate(states[1:]):
