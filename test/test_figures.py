@@ -43,4 +43,5 @@ def test_docs_show_every_committed_figure():
     linked = re.findall(r"\]\((figures/[^)]+\.png)\)", text)
     committed = sorted(p.relative_to(DOCS).as_posix() for p in (DOCS / "figures").glob("*.png"))
     assert sorted(linked) == committed
-    assert sorted(name[:5] for name in (Path(p).name for p in committed)) == sorted(FIGURES)
+    paper = [name[:5] for name in (Path(p).name for p in committed) if name.startswith("fig")]
+    assert sorted(paper) == sorted(FIGURES)

@@ -9,12 +9,15 @@ import pytest
 from compass_walker.components.joint_states import JOINT_NAMES, joint_efforts, joint_state, model_torques
 from compass_walker.config import WalkerConfig
 from compass_walker.limit_cycle import find_limit_cycle
+from compass_walker.params import WalkerParams
 from compass_walker.simulation import simulate
 from compass_walker.urdf import robot_description
 
+UVPDW = WalkerConfig(model="semicircular", law="uvpdw", params=WalkerParams(R=0.5))
+
 
 def test_names_are_the_urdfs_moving_joints_in_leg_order():
-    root = ET.fromstring(robot_description(WalkerConfig()))
+    root = ET.fromstring(robot_description(UVPDW))
     moving = [j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"]
     assert list(JOINT_NAMES) == moving == ["leg0_joint", "leg1_joint"]
 
@@ -40,7 +43,7 @@ def test_bad_input_is_named():
 
 
 def test_positions_are_continuous_through_heel_strikes_and_the_work_is_the_energy_restored():
-    model, law = WalkerConfig(law="ctr", model="flat", R=0.0, phi=0.02, mu=8.0).build()
+    model, law = WalkerConfig(law="ctr", model="flat", params=WalkerParams(R=0.0), phi=0.02, mu=8.0).build()
     x0 = find_limit_cycle(model, law).fixed_point
     result = simulate(model, law, x0, 3, sample_dt=1e-3)
     tr = result.trajectory

@@ -144,6 +144,7 @@ ROSDEP_KEYS = {
     "catkin_pkg": "python3-catkin-pkg-modules", "urdf_parser_py": "urdfdom_py",
 }
 OPTIONAL = {"pydrake"}  # the Drake cross-check test skips without it; Drake has no rosdep key
+OPTIONAL_RUNTIME = {"distributed"}  # the [dask] extra (--scheduler), imported lazily: exit 2 + pip line without it
 LOCAL = {"compass_walker", "ros_harness", "walker_suite", "ament_scope", "drake_compass", "_echo_peer"}
 
 
@@ -168,8 +169,8 @@ def test_package_xml_declares_every_import():
     test_deps = {e.text for e in root.iter("test_depend")} | exec_deps
     runtime = _imports([*(ROOT / PACKAGE).rglob("*.py"), *(ROOT / "launch").glob("*.py")])
     tests = _imports((ROOT / "test").rglob("*.py"))
-    assert {ROSDEP_KEYS.get(n, n) for n in runtime} - exec_deps == set()
-    assert {ROSDEP_KEYS.get(n, n) for n in tests - OPTIONAL} - test_deps == set()
+    assert {ROSDEP_KEYS.get(n, n) for n in runtime - OPTIONAL_RUNTIME} - exec_deps == set()
+    assert {ROSDEP_KEYS.get(n, n) for n in tests - OPTIONAL - OPTIONAL_RUNTIME} - test_deps == set()
     from compass_walker.topics import TOPICS
 
     msg_packages = {t.msgtype.split("/")[0] for t in TOPICS}

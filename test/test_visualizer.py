@@ -18,12 +18,14 @@ from compass_walker.components.visualizer import (
     walker_markers,
 )
 from compass_walker.config import WalkerConfig
+from compass_walker.params import WalkerParams
 from compass_walker.virtual_gravity import virtual_gravity_sample
 
 CONFIGS = {
-    "uvpdw": WalkerConfig(),
-    "ctr-flat": WalkerConfig(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
-    "passive-slope": WalkerConfig(law="passive", R=0.3, slope=0.03, initial_state=(-0.2, 0.2, 1.0, 0.4)),
+    "uvpdw": WalkerConfig(model="semicircular", law="uvpdw", params=WalkerParams(R=0.5)),
+    "ctr-flat": WalkerConfig(model="flat", law="ctr", params=WalkerParams(R=0.0), phi=0.02, mu=8.0),
+    "passive-slope": WalkerConfig(model="semicircular", law="passive", params=WalkerParams(R=0.3), slope=0.03,
+                                   initial_state=(-0.2, 0.2, 1.0, 0.4)),
 }
 
 
