@@ -242,6 +242,20 @@ def check(name: str, value: Any) -> Any:
     return PARAMETERS[name].check(value)
 
 
+def descriptor_fields(name: str, read_only: bool, note: str = "") -> dict[str, Any]:
+    """A ROS ParameterDescriptor as plain values: a finite range becomes a FloatingPointRange or an
+    IntegerRange, everything else the ``additional_constraints`` text (ros/params.py builds it)."""
+    spec = PARAMETERS[name]
+    finite = spec.range is not None and math.isfinite(spec.range[1])
+    unit = f" ({spec.unit})" if spec.unit else ""
+    constraints = "" if finite and spec.allowed is None and not spec.constraint else spec.range_text()
+    return {"name": name, "type": spec.kind, "read_only": read_only,
+            "description": spec.description + unit + (f"; {note}" if note else ""),
+            "additional_constraints": constraints,
+            "floating_point_range": spec.range if finite and spec.kind == "double" else None,
+            "integer_range": spec.range if finite and spec.kind == "integer" else None}
+
+
 def _doc_default(value: Any) -> str:
     if isinstance(value, bool):
         return str(value).lower()
@@ -265,8 +279,8 @@ def require_state(name: str, value: Any) -> tuple[float, float, float, float]:
 
 def markdown_table() -> str:
     """The README's ROS parameter table: one row per parameter, from ``PARAMETERS``."""
-    rows = ["| parameter | type, unit | default | range / allowed | nodes | at run time |",
-            "| --- | --- | --- | --- | --- | --- |"]
+    rows = ["| parameter | type, unit | default | range / allowed | nodes | at run time | meaning |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
     for p in PARAMETERS.values():
         nodes = [n for n in NODES if n in p.where]
         unit = f", {p.unit}" if p.unit else ""
@@ -277,7 +291,8 @@ def markdown_table() -> str:
             at_run += "; others: read-only"
         at_run += f" ({p.remark})" if p.remark else ""
         where = "all" if set(WALKER_NODES) <= set(nodes) and len(nodes) == 3 else ", ".join(nodes)
-        rows.append(f"| `{p.name}` | {kind}{unit} | {dflt} | {p.range_text()} | {where} | {at_run} |")
+        rows.append(f"| `{p.name}` | {kind}{unit} | {dflt} | {p.range_text()} | {where} | {at_run} | "
+                    f"{p.description.replace('|', '&#124;')} |")
     return "\n".join(rows)
 
 

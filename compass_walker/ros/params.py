@@ -15,17 +15,15 @@
 """
 Parameter descriptors of the nodes, generated from compass_walker.schema.
 
-``descriptor_fields(name, read_only, note)`` gives a parameter's descriptor
-as plain values (ROS-free, so tests can check it without rclpy);
-``descriptor`` builds the ParameterDescriptor (FloatingPointRange or
-IntegerRange where the schema has a range, additional_constraints for the
-rest).  ``declare(node, names, runtime=..., notes=...)`` declares a node's
-parameters: every parameter not listed in ``runtime`` is read-only.
-``walker_config(node)`` reads the WalkerConfig fields back (validated by
-WalkerConfig itself, with the schema's messages).
+``descriptor`` builds the ParameterDescriptor of
+``schema.descriptor_fields`` (FloatingPointRange or IntegerRange where the
+schema has a finite range, additional_constraints for the rest; the plain
+fields are checked by tests without rclpy).  ``declare(node, names,
+runtime=..., notes=...)`` declares a node's parameters: every parameter not
+listed in ``runtime`` is read-only.  ``walker_config(node)`` reads the
+WalkerConfig fields back (validated by WalkerConfig itself, with the
+schema's messages).
 """
-
-import math
 
 from compass_walker import schema
 from compass_walker.config import config_from_mapping
@@ -51,28 +49,9 @@ SIMULATOR_NAMES = CONFIG_NAMES + tuple(
 RECORDER_NAMES = schema.names('recorder')
 
 
-def descriptor_fields(name, read_only, note=''):
-    """Return the descriptor of ``name`` as a dict of plain values (no ROS types)."""
-    spec = SPECS[name]
-    unit = f' ({spec.unit})' if spec.unit else ''
-    allowed = spec.allowed
-    constraints = spec.range_text() if allowed is not None or spec.constraint else ''
-    if spec.range is not None and math.isinf(spec.range[1]):
-        constraints = spec.range_text()
-    fields = {
-        'name': name, 'type': spec.kind, 'read_only': read_only,
-        'description': spec.description + unit + (f'; {note}' if note else ''),
-        'additional_constraints': constraints,
-        'floating_point_range': None, 'integer_range': None}
-    if spec.range is not None and not math.isinf(spec.range[1]):
-        key = 'floating_point_range' if spec.kind == 'double' else 'integer_range'
-        fields[key] = spec.range
-    return fields
-
-
 def descriptor(name, read_only, note=''):
     """Return the ParameterDescriptor of ``name`` (description, range, read-only)."""
-    f = descriptor_fields(name, read_only, note)
+    f = schema.descriptor_fields(name, read_only, note)
     desc = ParameterDescriptor(
         name=name, type=_TYPES[f['type']], description=f['description'],
         additional_constraints=f['additional_constraints'], read_only=read_only)
