@@ -331,19 +331,26 @@ def summarize(rows: Sequence[SweepRow]) -> list[dict[str, Any]]:
     return out
 
 
+MAX_VALUES = 10_000
+"""The most values one swept or series parameter may take."""
+
+
 def parse_values(text: str) -> tuple[float, ...]:
     """'START:STOP:NUM' (NUM evenly spaced values, ends included) or a comma-separated list."""
     try:
         if ":" in text:
             start, stop, num = text.split(":")
             n = int(num)
-            if n < 1:
+            if not 1 <= n <= MAX_VALUES:
                 raise ValueError
             return tuple(round(float(v), 12) for v in np.linspace(float(start), float(stop), n))
-        return tuple(float(v) for v in text.split(","))
+        values = tuple(float(v) for v in text.split(","))
+        if len(values) > MAX_VALUES:
+            raise ValueError
+        return values
     except ValueError:
-        raise ValueError(f"values must be 'START:STOP:NUM' or a comma-separated list of numbers (got {text!r})"
-                         ) from None
+        raise ValueError(f"values must be 'START:STOP:NUM' (NUM in [1, {MAX_VALUES}]) or a comma-separated list of "
+                         f"at most {MAX_VALUES} numbers (got {text[:60]!r})") from None
 
 
 PAPER_PHIS = (0.01, 0.02, 0.03)

@@ -206,8 +206,10 @@ def config_from_yaml(text: str) -> WalkerConfig:
     """Inverse of :func:`config_yaml`; raises ValueError naming the problem."""
     try:
         doc = yaml.safe_load(text)
-    except (yaml.YAMLError, RecursionError) as exc:
+    except yaml.YAMLError as exc:
         raise ValueError(f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise ValueError("not valid YAML: nested too deeply") from None
     section = doc.get("/**") if isinstance(doc, dict) else None
     params = section.get("ros__parameters") if isinstance(section, dict) else None
     if not isinstance(params, dict):

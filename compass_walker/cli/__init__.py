@@ -11,7 +11,7 @@ import importlib
 import os
 import sys
 
-from .paths import check_outputs
+from .paths import check_outputs, outputs
 
 SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze")
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
@@ -62,5 +62,5 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(exc, BrokenPipeError):  # output piped into e.g. `head`: not an error
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             return EXIT_OK
-        where = f"{exc.filename}: " if exc.filename else ""
-        return _error(f"{where}{exc.strerror or exc}")
+        where = exc.filename or ", ".join(f"--{name} {path}" for name, path in outputs(args)) or "a file"
+        return _error(f"{where}: {exc.strerror or exc}")

@@ -43,10 +43,13 @@ def check_output_dir(option: str, path: Path) -> None:
         raise ValueError(f"--{option} {path}: cannot be created ({ancestor} is not a writable directory)")
 
 
+def outputs(args: argparse.Namespace) -> list[tuple[str, Path]]:
+    """The output path options of a parsed command line, as ``(option name, path)``."""
+    return [(name, value) for name in (*OUTPUT_FILES, *OUTPUT_DIRS)
+            if isinstance(value := getattr(args, name, None), Path)]
+
+
 def check_outputs(args: argparse.Namespace) -> None:
     """Check every output path option of a parsed command line (see OUTPUT_FILES, OUTPUT_DIRS)."""
-    for names, check in ((OUTPUT_FILES, check_output_file), (OUTPUT_DIRS, check_output_dir)):
-        for name in names:
-            value = getattr(args, name, None)
-            if isinstance(value, Path):
-                check(name, value)
+    for name, path in outputs(args):
+        (check_output_file if name in OUTPUT_FILES else check_output_dir)(name, path)
