@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 import string
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -113,6 +115,24 @@ def test_unreadable_config_files(capsys, tmp_path):
     bad(capsys, ["simulate", "--config", str(tmp_path), "--steps", "1"], str(tmp_path), "directory")
     bad(capsys, ["simulate", "--config", str(tmp_path / "none.yaml"), "--steps", "1"], "none.yaml", "no such file")
     bad(capsys, ["analyze", str(tmp_path), "--config", str(binary)], str(binary))
+
+
+# ---- a missing package: exit 2 with the pip command ------------------------------------------------
+
+@pytest.mark.parametrize("package, argv, requirement", [
+    ("matplotlib", ["figures", "--out", "{tmp}/figs", "--only", "fig05", "--quick", "--quiet"], "matplotlib"),
+    ("rosbags", ["simulate", "--steps", "1", "--bag", "{tmp}/bag"], "rosbags>=0.10.11"),
+    ("rosbags", ["analyze", "{tmp}"], "rosbags>=0.10.11"),
+])
+def test_missing_package_is_exit_2_with_the_pip_command(tmp_path, package, argv, requirement):
+    code = (f"import sys; sys.modules[{package!r}] = None\n"
+            "from compass_walker.cli import main\n"
+            f"sys.exit(main({[a.format(tmp=tmp_path) for a in argv]!r}))")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env,
+                          timeout=120)
+    assert proc.returncode == EXIT_BAD_INPUT, proc.stderr
+    assert "Traceback" not in proc.stderr and "pip install" in proc.stderr and requirement in proc.stderr
 
 
 # ---- options of the library functions, named ------------------------------------------------------
