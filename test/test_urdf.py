@@ -152,4 +152,4 @@ def test_cli_writes_the_configs_urdf(tmp_path):
     assert proc.returncode == 0, proc.stderr
     config = load_config(cfg)
     assert out.read_text() == walker_urdf(config.build()[0])
-    assert f'mH={config.mH:g} m={config.m:g}' in out.read_text()
+    assert f'mH={config.params.mH:g} m={config.params.m:g}' in out.read_text()

@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     basins, missing = [], []
     progress = None if args.quiet else Progress(len(cases), "basin cases")
     for text, cfg in cases:
-        label = text or f"{cfg.model}, {cfg.law}, R = {cfg.R:g} m"
+        label = text or f"{cfg.model}, {cfg.law}, R = {cfg.params.R:g} m"
         try:
             b = compute_basin(cfg, spec, label=label, scheduler=scheduler, jobs=jobs)
         except NoGaitFound as exc:

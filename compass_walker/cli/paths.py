@@ -5,10 +5,12 @@ import argparse
 import os
 from pathlib import Path
 
-OUTPUT_FILES = ("csv", "json")
+OUTPUT_FILES = ("csv", "json", "output")
 """Options naming a file to write (``limit-cycle --json`` is a flag: not a path, skipped)."""
 OUTPUT_DIRS = ("out", "plot")
 """Options naming a directory to write into (created if missing)."""
+PREFIX_COMMANDS = ("basin", "stability-map")
+"""Subcommands whose ``--out`` is a file prefix (OUT.png, OUT.npz, ...), checked as a file name."""
 
 
 def _writable_dir(path: Path) -> bool:
@@ -51,5 +53,11 @@ def outputs(args: argparse.Namespace) -> list[tuple[str, Path]]:
 
 def check_outputs(args: argparse.Namespace) -> None:
     """Check every output path option of a parsed command line (see OUTPUT_FILES, OUTPUT_DIRS)."""
+    prefix = getattr(args, "command", None) in PREFIX_COMMANDS
     for name, path in outputs(args):
-        (check_output_file if name in OUTPUT_FILES else check_output_dir)(name, path)
+        if name in OUTPUT_FILES:
+            check_output_file(name, path)
+        elif prefix and name == "out":
+            check_output_file(name, path.with_name(path.name + ".png"))
+        else:
+            check_output_dir(name, path)
