@@ -13,11 +13,12 @@ import pytest
 from scipy.integrate import simpson
 
 from compass_walker import WalkerParams, find_limit_cycle, heel_strike, make_controller, make_model, simulate
+from compass_walker.feet import parse_foot
 from compass_walker.models import S
 
 LOPSIDED = {"mH": 7.3, "m": 3.1, "a": 0.4, "b": 0.6, "g": 9.7}
 
-# id: (model, params, slope, law, phi, mu)
+# id: (model, params, slope, law, phi, mu[, foot]); foot spellings of feet.py
 PAIRS = {
     "flat+passive slope 0.0525": ("flat", {}, 0.0525, "passive", 0.0, 0.0),
     "flat+vpdw phi 0.02": ("flat", {}, 0.0, "vpdw", 0.02, 0.0),
@@ -28,13 +29,18 @@ PAIRS = {
     "semicircular+passive R 0.3 slope 0.02": ("semicircular", {"R": 0.3}, 0.02, "passive", 0.0, 0.0),
     "virtual-flat+virtual_ankle R 0.5": ("virtual-flat", {"R": 0.5}, 0.0, "virtual_ankle", 0.01, 0.0),
     "linearized+uvpdw R 0.5": ("linearized", {"R": 0.5}, 0.0, "uvpdw", 0.01, 0.0),
+    "ellipse+uvpdw 0.4,0.5": ("semicircular", {}, 0.0, "uvpdw", 0.01, 0.0, "ellipse:0.4,0.5"),
+    "ellipse+uvpdw lopsided 0.3,0.45": ("semicircular", LOPSIDED, 0.0, "uvpdw", 0.015, 0.0, "ellipse:0.3,0.45"),
+    "ellipse+passive slope 0.02": ("semicircular", {}, 0.02, "passive", 0.0, 0.0, "ellipse:0.35,0.3"),
+    "fourier+uvpdw": ("semicircular", {}, 0.0, "uvpdw", 0.01, 0.0, "fourier:0.4,0.05,0.12,-0.03"),
+    "virtual-flat+virtual_ankle ellipse": ("virtual-flat", {}, 0.0, "virtual_ankle", 0.01, 0.0, "ellipse:0.4,0.5"),
 }
 
 
 @pytest.fixture(scope="module", params=list(PAIRS))
 def gait(request):
-    name, pkw, slope, law, phi, mu = PAIRS[request.param]
-    model = make_model(name, WalkerParams(**pkw), slope=slope)
+    name, pkw, slope, law, phi, mu, *foot = PAIRS[request.param]
+    model = make_model(name, WalkerParams(**pkw), slope=slope, foot=parse_foot(foot[0]) if foot else None)
     ctrl = make_controller(law, model, phi=phi, mu=mu)
     lc = find_limit_cycle(model, ctrl)
     # start off the cycle (a transient step is a harder test than the symmetric cycle)
