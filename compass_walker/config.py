@@ -14,6 +14,7 @@ from typing import Any
 
 from . import schema
 from .controllers import Controller, make_controller
+from .feet import parse_foot
 from .models import CompassModel, make_model
 from .params import FIELD_NAMES as PARAM_NAMES
 from .params import WalkerParams
@@ -29,6 +30,7 @@ class WalkerConfig:
     model: str = schema.default("model")
     law: str = schema.default("law")
     params: WalkerParams = field(default_factory=WalkerParams)
+    foot: str = schema.default("foot")  # feet.parse_foot spelling; "" = a circle of radius params.R
     slope: float = schema.default("slope")
     phi: float = schema.default("phi")
     mu: float = schema.default("mu")
@@ -50,7 +52,7 @@ class WalkerConfig:
 
     def build(self) -> tuple[CompassModel, Controller]:
         """The model and the law this configuration describes."""
-        model = make_model(self.model, self.params, self.slope)
+        model = make_model(self.model, self.params, self.slope, parse_foot(self.foot) if self.foot else None)
         law = make_controller(self.law, model, phi=self.phi, mu=self.mu,
                               max_ankle=self.max_ankle_torque, max_hip=self.max_hip_torque)
         return model, law

@@ -63,6 +63,9 @@ class Param:
     """Extra text for the docs' "at run time" column."""
     cli: str = ""
     """The command-line option (``--name`` if empty and ``cli`` is in ``where``)."""
+    parse: str = ""
+    """``module:function`` of the package that further validates a value of the right type (its
+    ValueError message, which names the problem, is raised with the parameter's name)."""
 
     @property
     def allowed(self) -> tuple[Any, ...] | None:
@@ -97,6 +100,13 @@ class Param:
             out = None
         if out is None:
             raise ValueError(f"{self.name} must be {self.expected()} (got {_show(value)})")
+        if self.parse and out != self.default:
+            module, function = self.parse.split(":")
+            try:
+                getattr(importlib.import_module(f"compass_walker.{module}"), function)(out)
+            except ValueError as exc:
+                text = str(exc)
+                raise ValueError(text if text.startswith(self.name) else f"{self.name}: {text}") from None
         return out
 
     def expected(self) -> str:
@@ -173,6 +183,10 @@ PARAMETERS: dict[str, Param] = {p.name: p for p in (
     Param("b", "double", 0.5, "m", "hip to leg mass (Table I)", _WALKER, (1e-3, 100.0)),
     Param("R", "double", 0.0, "m", "foot radius (Fig. 7), 0 = point/flat feet", _WALKER, (0.0, 100.0),
           constraint="<= a + b"),
+    Param("foot", "string", "", "", "foot profile: point, circle:R, ellipse:RX,RZ (RZ along the leg), "
+          "fourier:C0,C1,... (radius of curvature sum Ck cos(k psi)) or file:PATH (docs/feet.md); "
+          "empty = a circle of radius R", ("config", "cli", *WALKER_NODES),
+          constraint="convex and symmetric, with R = 0 unless a circle of radius R", parse="feet:parse_foot"),
     Param("g", "double", 9.81, "m/s^2", "gravitational acceleration", _WALKER, (0.1, 100.0)),
     Param("slope", "double", 0.0, "rad", "ground inclination, > 0 descends in +X", _LAW, (-0.5, 0.5)),
     Param("phi", "double", 0.01, "rad", "virtual slope angle of (U)VPDW", _LAW, (-0.2, 0.2),

@@ -13,7 +13,9 @@
 """
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +23,8 @@ import sympy as sp
 from scipy.integrate import quad, simpson
 
 from compass_walker import WalkerParams, find_limit_cycle, heel_strike, make_controller, make_model, simulate
+from compass_walker.cli import EXIT_BAD_INPUT, EXIT_OK, main
+from compass_walker.config import WalkerConfig, config_from_mapping, load_config, parameters_from_text
 from compass_walker.feet import CircleFoot, EllipseFoot, FourierFoot, fit_profile, parse_foot, point_foot
 from compass_walker.models import S
 
@@ -372,3 +376,30 @@ def test_model_foot_arguments():
     lin = make_model("linearized", WalkerParams(), foot=EllipseFoot(0.4, 0.5))
     p = TABLE_I  # Eq. 42 with R -> the radius of curvature at the tip, RX^2 / RZ = 0.32 m
     assert lin.G0[0, 0] == pytest.approx(-(p.mH * p.l + p.m * p.a + p.m * p.l - p.M * 0.32) * p.g, rel=1e-14)
+
+
+# ----------------------------------------------------------------------------------------------
+# the foot spelling in the config, the CLI and the limit-cycle JSON
+# ----------------------------------------------------------------------------------------------
+def test_foot_in_config_cli_and_json(capsys):
+    cfg = load_config(Path(__file__).resolve().parents[1] / "config" / "uvpdw_ellipse.yaml")
+    assert cfg.foot == "ellipse:0.5,0.4" and cfg.build()[0].foot == EllipseFoot(0.5, 0.4)
+    assert WalkerConfig().foot == "" and WalkerConfig().build()[0].foot == point_foot()
+    text = '/**:\n  ros__parameters:\n    model: semicircular\n    law: uvpdw\n    foot: "fourier:0.1,0.0,0.2"\n'
+    with pytest.raises(ValueError, match="foot 'fourier.*not convex"):
+        config_from_mapping(parameters_from_text(text))
+    with pytest.raises(ValueError, match="foot must be a string"):
+        WalkerConfig(model="semicircular", law="uvpdw", foot=0.5)
+    base = ["limit-cycle", "--model", "semicircular", "--control", "uvpdw", "--phi", "0.01"]
+    assert main([*base, "--foot", "ellipse:0.4,0.5", "--json"]) == EXIT_OK
+    d = json.loads(capsys.readouterr().out)
+    model = make_model("semicircular", TABLE_I, foot=EllipseFoot(0.4, 0.5))
+    lc = find_limit_cycle(model, make_controller("uvpdw", model, phi=0.01))
+    assert d["foot"] == "ellipse:0.4,0.5" and d["period"] == pytest.approx(lc.period, rel=1e-9)
+    assert main([*base, "--foot", "circle:0.5", "--json"]) == EXIT_OK
+    d2 = json.loads(capsys.readouterr().out)
+    assert main([*base, "--R", "0.5", "--json"]) == EXIT_OK
+    assert json.loads(capsys.readouterr().out)["period"] == d2["period"] and d2["foot"] == "circle:0.5"
+    for bad in ("fourier:0.1,0,0.2", "ellipse:0.3", "blob"):
+        assert main([*base, "--foot", bad]) == EXIT_BAD_INPUT
+        assert "foot" in capsys.readouterr().err

@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
                          "failure": exc.failure.kind.value if exc.failure else None}))
         return EXIT_NO_GAIT
     out = lc.descriptors()
-    out.update(model=model.name, law=cfg.law, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,
+    out.update(model=model.name, law=cfg.law, foot=model.foot.spec, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,
                params=cfg.params.as_dict(), floquet_multipliers=[[float(v.real), float(v.imag)]
                                                                   for v in lc.floquet_multipliers],
                state_convention="[theta1 stance, theta2 swing, dtheta1, dtheta2] (rad, rad/s), "
