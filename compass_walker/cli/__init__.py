@@ -13,7 +13,7 @@ import sys
 
 from .paths import check_outputs
 
-SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze")
+SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze", "optimize_foot")
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
 PIP_NAMES = {"matplotlib": "matplotlib", "PIL": "pillow", "rosbags": "rosbags>=0.10.11", "yaml": "PyYAML",

@@ -1,0 +1,78 @@
+"""``compass-walker optimize-foot``: the ellipse foot that optimises a gait objective (foot_optimization.py)."""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+from ..controllers import make_controller
+from ..foot_optimization import OBJECTIVES, FootProblem, draw, optimize_ellipse
+from ..sweep import Progress
+from . import EXIT_NO_GAIT, EXIT_OK
+from .common import add_walker_options, dump_json, walker_config
+
+
+def _pair(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected two comma-separated numbers (got {text!r})") from None
+    return a, b
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("optimize-foot", help="optimise the ellipse foot's axes for a gait objective (scipy)",
+                       description="Bounded Nelder-Mead over the ellipse axes (RX across, RZ along the leg) "
+                                   "subject to a stable gait; default walker: --model semicircular "
+                                   "--control uvpdw (Table I, phi 0.01).")
+    add_walker_options(p)
+    p.add_argument("--objective", choices=tuple(OBJECTIVES), default="speed",
+                   help="; ".join(f"{k}: {v}" for k, v in OBJECTIVES.items()) + " (default speed)")
+    p.add_argument("--start", type=_pair, default=(0.5, 0.5), metavar="RX,RZ",
+                   help="starting axes in m (default 0.5,0.5: the paper's R = 0.5 semicircle)")
+    p.add_argument("--rx-range", type=_pair, default=(0.05, 1.0), metavar="LO,HI", help="RX bounds, m")
+    p.add_argument("--rz-range", type=_pair, default=(0.05, 1.0), metavar="LO,HI",
+                   help="RZ bounds, m (at most the leg length)")
+    p.add_argument("--max-evals", type=int, default=40, help="most shapes evaluated (default 40)")
+    p.add_argument("--max-angle", type=float, default=0.6, metavar="RAD",
+                   help="largest stance angle at heel strike of an admissible gait (default 0.6 rad; swing-foot "
+                        "scuffing is not modelled, so the speed grows without bound with the foot)")
+    p.add_argument("--out", type=Path, default=Path("optimize_foot"),
+                   help="directory for history.json, history.csv and optimize_foot.png (default ./optimize_foot)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.config is None:  # a rolling-foot walker unless told otherwise
+        args.model = args.model or "semicircular"
+        args.law = args.law or "uvpdw"
+    cfg = walker_config(args)
+    if cfg.foot:
+        raise ValueError("foot: optimize-foot chooses the foot; give --start RX,RZ instead of --foot")
+    problem = FootProblem(cfg.model, cfg.params, cfg.slope, lambda m: make_controller(
+        cfg.law, m, phi=cfg.phi, mu=cfg.mu, max_ankle=cfg.max_ankle_torque, max_hip=cfg.max_hip_torque),
+        args.objective, args.max_angle)
+    bar = None if args.no_progress else Progress(args.max_evals, "optimize-foot")
+    if bar is not None:
+        problem.on_evaluation = lambda ev: bar.advance()
+    result = optimize_ellipse(problem, args.start, args.rx_range, args.rz_range, args.max_evals)
+    if bar is not None:
+        bar.advance(bar.total)
+    args.out.mkdir(parents=True, exist_ok=True)
+    rows = [e.as_dict() for e in result.history]
+    (args.out / "history.json").write_text(dump_json({"objective": result.objective, "walker": cfg.as_dict(),
+                                                      "message": result.message, "evaluations": rows}) + "\n")
+    with open(args.out / "history.csv", "w", newline="") as fh:
+        fields = [k for k in rows[0] if k != "fixed_point"]
+        w = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    png = draw(result, args.out, leg=cfg.params.l)
+    best = result.best
+    out = {"foot": best.foot, "objective": result.objective, "best": best.as_dict(), "evaluations": len(rows),
+           "message": result.message, "history": str(args.out / "history.json"), "figure": str(png)}
+    print(f"--foot {best.foot}" if best.feasible else "no stable gait found on the explored shapes")
+    print(json.dumps(json.loads(dump_json(out))))
+    return EXIT_OK if best.feasible else EXIT_NO_GAIT

@@ -1,0 +1,199 @@
+"""Foot-shape optimisation over the ellipse family, the paper's open problem (Sec. 7: "optimizing the
+convex curve of the foot is a subject left for future work").
+
+The design variables are the ellipse semi-axes (RX across, RZ along the leg; RX = RZ is the
+paper's semicircle). An objective is minimised by scipy's bounded Nelder-Mead, subject to a
+stable period-1 gait existing whose stance angle at heel strike stays within ``max_angle`` (a
+shape without one gets PENALTY). The angle bound stands for what the model leaves out: swing-foot
+scuffing is ignored (as in the paper), so ever larger feet walk ever faster with ever longer
+steps, up to legs near horizontal; the default 0.6 rad is twice the Fig. 8 gait's 0.30.
+Each shape's limit cycle is searched from the fixed point of the nearest shape already solved
+(continuation between neighbouring shapes), then, failing that, from the default guesses.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .controllers import Controller
+from .feet import EllipseFoot
+from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
+from .models import CompassModel, make_model
+from .params import WalkerParams
+
+OBJECTIVES = {"speed": "walking speed (maximised)", "floquet": "largest Floquet modulus (minimised)"}
+PENALTY = 1e6
+"""Objective value of a shape without a stable gait."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One shape's gait: its descriptors, the objective value minimised and why it is (in)feasible."""
+
+    RX: float
+    RZ: float
+    foot: str
+    value: float  # the minimised objective (PENALTY when infeasible)
+    feasible: bool
+    status: str  # "stable", "unstable", "stance angle ... > max_angle" or "no gait: <reason>"
+    speed: float = math.nan
+    period: float = math.nan
+    step_length: float = math.nan
+    max_floquet: float = math.nan
+    fixed_point: tuple[float, ...] = ()
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class FootOptimum:
+    """The best shape found, every evaluation in order, and scipy's verdict."""
+
+    best: Evaluation
+    history: tuple[Evaluation, ...]
+    objective: str
+    message: str
+
+
+def _objective_value(objective: str, lc: LimitCycle) -> float:
+    return -lc.speed if objective == "speed" else float(np.max(np.abs(lc.floquet_multipliers)))
+
+
+def _check_range(name: str, rng: Sequence[float], hi_max: float) -> tuple[float, float]:
+    lo, hi = (float(v) for v in rng)
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi <= hi_max):
+        raise ValueError(f"{name} must be two lengths 0 < lo < hi <= {hi_max:g} m (got {tuple(rng)!r})")
+    return lo, hi
+
+
+class FootProblem:
+    """The objective over ellipse axes for one walker (model name, params, slope) and law factory."""
+
+    def __init__(self, model: str, params: WalkerParams, slope: float, law: Callable[[CompassModel], Controller],
+                 objective: str = "speed", max_angle: float = 0.6) -> None:
+        if isinstance(max_angle, bool) or not isinstance(max_angle, (int, float)) or not 0.0 < max_angle < math.pi / 2:
+            raise ValueError(f"max_angle must be an angle in (0, pi/2) rad (got {max_angle!r})")
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)} (got {objective!r})")
+        if params.R != 0.0:
+            raise ValueError(f"R must be 0 for a foot-shape optimisation (got {params.R!r}): the foot is the ellipse")
+        self.model, self.params, self.slope, self.law, self.objective = model, params, slope, law, objective
+        self.max_angle = float(max_angle)
+        self.history: list[Evaluation] = []
+        self.on_evaluation: Callable[[Evaluation], None] | None = None
+
+    def _guesses(self, RX: float, RZ: float) -> list[tuple[float, ...] | None]:
+        solved = [e for e in self.history if e.fixed_point]
+        solved.sort(key=lambda e: math.hypot(e.RX - RX, e.RZ - RZ))
+        return [e.fixed_point for e in solved[:2]] + [None]
+
+    def evaluate(self, RX: float, RZ: float) -> Evaluation:
+        """The gait on ellipse:RX,RZ (memoised), appended to ``history``."""
+        RX, RZ = float(RX), float(RZ)
+        for e in self.history:
+            if e.RX == RX and e.RZ == RZ:
+                return e
+        foot = EllipseFoot(RX, RZ) if RX != RZ else None
+        spec = foot.spec if foot is not None else f"circle:{RX!r}"
+        model = make_model(self.model, self.params if foot else self.params.replace(R=RX), self.slope, foot)
+        law = self.law(model)
+        reasons = []
+        for guess in self._guesses(RX, RZ):
+            try:
+                lc = find_limit_cycle(model, law, guess)
+                break
+            except NoGaitFound as exc:
+                reasons.append(exc.reason)
+            except ValueError as exc:  # a Newton iterate left the state domain (|theta| >= pi/2)
+                reasons.append(str(exc))
+        else:
+            ev = Evaluation(RX, RZ, spec, PENALTY, False, f"no gait: {reasons[-1]}")
+            return self._record(ev)
+        angle = abs(float(lc.fixed_point[0]))
+        ok = lc.stable and angle <= self.max_angle
+        status = "stable" if ok else "unstable" if not lc.stable else \
+            f"stance angle {angle:.3f} rad > max_angle {self.max_angle:g}"
+        ev = Evaluation(RX, RZ, spec, _objective_value(self.objective, lc) if ok else PENALTY, ok, status, lc.speed, lc.period, lc.step_length,
+                        float(np.max(np.abs(lc.floquet_multipliers))), tuple(float(v) for v in lc.fixed_point))
+        return self._record(ev)
+
+    def _record(self, ev: Evaluation) -> Evaluation:
+        self.history.append(ev)
+        if self.on_evaluation is not None:
+            self.on_evaluation(ev)
+        return ev
+
+
+def optimize_ellipse(problem: FootProblem, start: Sequence[float] = (0.5, 0.5),
+                     rx_range: Sequence[float] = (0.05, 1.0), rz_range: Sequence[float] = (0.05, 1.0),
+                     max_evals: int = 40, step: float = 0.05) -> FootOptimum:
+    """Minimise ``problem`` over (RX, RZ) in the ranges from ``start`` (bounded Nelder-Mead, initial
+    simplex of size ``step`` m, at most ``max_evals`` shapes). RZ is capped at the leg length."""
+    from scipy.optimize import minimize
+
+    l = problem.params.l
+    bounds = [_check_range("rx_range", rx_range, 10.0 * l), _check_range("rz_range", rz_range, l)]
+    x0 = np.array([float(v) for v in start])
+    if x0.shape != (2,) or not all(lo <= v <= hi for v, (lo, hi) in zip(x0, bounds)):
+        raise ValueError(f"start must be (RX, RZ) within rx_range {bounds[0]} and rz_range {bounds[1]} m "
+                         f"(got {tuple(start)!r})")
+    if isinstance(max_evals, bool) or not isinstance(max_evals, int) or not 3 <= max_evals <= 10_000:
+        raise ValueError(f"max_evals must be an integer in [3, 10000] (got {max_evals!r})")
+    lows, highs = np.array(bounds).T
+    simplex = [x0]
+    for j in range(2):  # a step along each axis, inwards where the start sits near an upper bound
+        v = x0.copy()
+        v[j] += step if x0[j] + step <= highs[j] else -step
+        simplex.append(np.clip(v, lows, highs))
+    res = minimize(lambda z: problem.evaluate(*np.round(z, 4)).value, x0, method="Nelder-Mead", bounds=bounds,
+                   options={"maxfev": max_evals, "initial_simplex": np.array(simplex), "xatol": 1e-3, "fatol": 1e-5})
+    feasible = [e for e in problem.history if e.feasible]
+    best = min(feasible, key=lambda e: e.value) if feasible else problem.history[0]
+    return FootOptimum(best, tuple(problem.history), problem.objective, str(res.message))
+
+
+def draw(result: FootOptimum, out, reference: float = 0.5, leg: float = 1.0):
+    """Figure: the objective over the explored (RX, RZ) family, and the best profile against the
+    semicircle of radius ``reference`` on a leg of length ``leg``; written as out/optimize_foot.png."""
+    from .feet import CircleFoot
+    from .plots.common import figure, save
+
+    fig, (ax, bx) = figure(1, 2, size=(10.0, 4.4))
+    hist = result.history
+    ok = [e for e in hist if e.feasible]
+    bad = [e for e in hist if not e.feasible]
+    shown = [(-e.value if result.objective == "speed" else e.value) for e in ok]
+    label = "speed [m/s]" if result.objective == "speed" else "largest Floquet modulus"
+    ax.plot([e.RX for e in hist], [e.RZ for e in hist], color="0.8", lw=0.6, zorder=1)
+    sc = ax.scatter([e.RX for e in ok], [e.RZ for e in ok], c=shown, cmap="viridis", s=28, zorder=2)
+    fig.colorbar(sc, ax=ax, label=label)
+    if bad:
+        ax.scatter([e.RX for e in bad], [e.RZ for e in bad], marker="x", color="tab:red", s=24,
+                   label="infeasible (no stable gait within max_angle)", zorder=2)
+    b = result.best
+    ax.scatter([b.RX], [b.RZ], marker="*", s=220, color="tab:orange", edgecolor="k", zorder=3,
+               label=f"best {b.foot}")
+    lim = [min(e.RX for e in hist + (b,)) * 0.9, max(max(e.RX for e in hist), max(e.RZ for e in hist)) * 1.05]
+    ax.plot(lim, lim, ls="--", color="0.5", lw=0.8, label="RX = RZ (semicircle)")
+    ax.set_xlabel("RX (across the leg) [m]")
+    ax.set_ylabel("RZ (along the leg) [m]")
+    ax.set_title(f"Objective over the ellipse family ({len(hist)} shapes)", fontsize=10)
+    ax.legend(fontsize=7, loc="best")
+    best_foot = EllipseFoot(b.RX, b.RZ) if b.RX != b.RZ else CircleFoot(b.RX)
+    for foot, colour, name in ((CircleFoot(reference), "0.4", f"circle:{reference:g}"),
+                               (best_foot, "tab:orange", b.foot)):
+        pts = foot.outline(181)
+        bx.plot(pts[:, 0], pts[:, 1], color=colour, lw=2, label=name)
+    bx.plot([0.0, 0.0], [0.0, leg], color="k", lw=1.5, label="leg (tip to hip)")
+    bx.plot([0.0], [leg], "ko", ms=8)
+    bx.set_aspect("equal")
+    bx.set_xlabel("across [m]")
+    bx.set_ylabel("along the leg [m]")
+    speed = f", {b.speed:.3f} m/s, T {b.period:.3f} s" if b.feasible else ""
+    bx.set_title(f"Best profile{speed}", fontsize=10)
+    bx.legend(fontsize=7, loc="upper left")
+    return save(fig, out, "optimize_foot")
