@@ -108,12 +108,12 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
             dH = d1 - d2
             return np.zeros_like(t1), k * xg_dot(t1, t2, d1, d2) / dH, np.abs(dH) < tol
         return uvpdw
-    if isinstance(controller, VirtualAnkle):  # Eq. 34
-        inner, kR = array_law(controller.hip_law, model), p.M * p.R * p.g
+    if isinstance(controller, VirtualAnkle):  # Eq. 34; -M g h'(theta1) for any convex foot (feet.py)
+        inner, kg, support = array_law(controller.hip_law, model), p.M * p.g, model.foot.support
 
         def ankle(t1, t2, d1, d2):
             u1, u2, bad = inner(t1, t2, d1, d2)
-            return u1 - kR * np.sin(t1), u2, bad
+            return u1 - kg * support(t1)[1], u2, bad
         return ankle
     if isinstance(controller, Saturated):
         inner = array_law(controller.law, model)

@@ -76,7 +76,7 @@ class WalkerPose:
 def walker_pose(model: CompassModel, state: WalkerState) -> WalkerPose:
     """The parts of the walker at ``state`` (world frame of docs/conventions.md) in ``odom``."""
     l = model.params.l
-    x_origin = state.contact_x - model.R_dyn * float(state.state[0])
+    x_origin = state.contact_x - float(model.contact_x(state.state[:2]))
     hx, hz = hip_position(model, state.state, x_origin)
     angles = joint_state(state.state, state.stance_leg, (0.0, 0.0))[0]  # physical leg order
     arc = foot_arc(model)
