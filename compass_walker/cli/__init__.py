@@ -22,6 +22,7 @@ SUBCOMMANDS = (
     "basin",
     "stability_map",
     "urdf",
+    "optimize_foot",
 )
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
