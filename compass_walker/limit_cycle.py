@@ -1,27 +1,41 @@
-"""Period-1 limit cycles: Poincare map at post-impact, Newton fixed point, Floquet multipliers."""
+"""Period-1 limit cycles: Poincare map at post-impact, Newton fixed point, Floquet multipliers,
+and natural-parameter continuation of a gait along a path in parameter space."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from .controllers import Controller
-from .gait import GaitFailure, StepRecord
-from .models import CompassModel
+from .gait import FailureKind, GaitFailure, StepRecord
+from .models import CompassModel, make_model
+from .params import WalkerParams
 from .simulation import DEFAULT_TOLERANCES, HybridStepper, Tolerances
 
 DEFAULT_GUESSES = ((-0.25, 0.25, 1.1, 0.4), (-0.2, 0.2, 1.0, 0.0), (-0.3, 0.3, 1.3, 1.0))
 """Post-impact states tried in turn; forward simulation from them reaches the paper's (stable) gaits."""
 
+MIN_STEP_LENGTH = 0.01
+"""A gait's step length is at least this fraction of the leg length l (else: standing, creeping)."""
+MIN_PERIOD = 0.01
+"""A gait's period is at least this fraction of sqrt(l / g)."""
+
+Path = Callable[[float], "tuple[CompassModel, Controller]"]
+"""A path in parameter space: s in [0, 1] -> the model and law at s."""
+
 
 class NoGaitFound(RuntimeError):
-    """No period-1 gait near the initial guess; ``reason`` says why (a fall, no convergence)."""
+    """No period-1 gait; ``reason`` says why, ``kind`` is the GaitFailure's kind value when a fall
+    stopped the search, else 'no_convergence', 'singular_jacobian' or 'no_real_step'.
+    ``broke_at``: where a continuation path broke ({'s', 'params', 'kind'}), if one was tried."""
 
-    def __init__(self, reason: str, failure: GaitFailure | None = None) -> None:
+    def __init__(self, reason: str, failure: GaitFailure | None = None, kind: str | None = None,
+                 broke_at: dict | None = None) -> None:
         super().__init__(reason)
-        self.reason, self.failure = reason, failure
+        self.reason, self.failure, self.broke_at = reason, failure, broke_at
+        self.kind = kind or (failure.kind.value if failure is not None else "no_convergence")
 
 
 @dataclass(frozen=True)
@@ -33,6 +47,7 @@ class LimitCycle:
     floquet_multipliers: np.ndarray  # eigenvalues of the Poincare map's Jacobian (3 on the section)
     residual: float  # |P(x*) - x*| (inf norm)
     iterations: int
+    route: str = "direct"  # how it was found: 'direct' or 'continuation from ...'
 
     @property
     def stable(self) -> bool:
@@ -68,7 +83,8 @@ class LimitCycle:
                 "specific_resistance": self.specific_resistance, "restored_energy": self.restored_energy,
                 "heel_strike_loss": self.heel_strike_loss,
                 "floquet_moduli": [float(v) for v in np.abs(self.floquet_multipliers)],
-                "stable": self.stable, "post_impact_state": [float(v) for v in self.fixed_point]}
+                "stable": self.stable, "post_impact_state": [float(v) for v in self.fixed_point],
+                "residual": self.residual, "route": self.route}
 
 
 def _to_state(z: Sequence[float]) -> tuple[float, float, float, float]:
@@ -124,25 +140,31 @@ def _settle(P: PoincareMap, z: np.ndarray, steps: int) -> np.ndarray:
     return z
 
 
+_MAX_THETA1 = 1.5  # rad: |theta1+| beyond this has the legs nearly horizontal
+
+
+def _out_of_range(z: np.ndarray) -> str:
+    return f"Newton left the physical range: |theta1+| = {abs(z[0]):.3f} >= {_MAX_THETA1} rad (legs nearly horizontal)"
+
+
 def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, float, int]:
     """Quasi-Newton (Broyden-updated finite-difference Jacobian) on F(z) = P(z) - z."""
     J = P.jacobian(z, rel=1e-7, central=False) - np.eye(3)
     F = P(z) - z
     for it in range(1, max_iter + 1):
         res = float(np.max(np.abs(F)))
-        if res < tol:
+        if res <= tol * float(np.max(np.abs(z))):  # relative: near standing, |P(z) - z| ~ |z|^3
             return z, res, it
         try:
             dz = np.linalg.solve(J, -F)
         except np.linalg.LinAlgError as exc:
-            raise NoGaitFound(f"Newton step singular at {_to_state(z)}") from exc
+            raise NoGaitFound(f"Newton step singular at {_to_state(z)}", kind="singular_jacobian") from exc
         dz *= min(1.0, 0.1 / max(float(np.max(np.abs(dz))), 1e-300))  # damp big steps
         z = z + dz
         if not np.all(np.isfinite(z)):
             raise NoGaitFound("Newton iteration diverged")
-        if abs(z[0]) >= 1.5:
-            raise NoGaitFound(f"Newton left the physical range: |theta1+| = {abs(z[0]):.3f} >= 1.5 rad "
-                              "(legs nearly horizontal)")
+        if abs(z[0]) >= _MAX_THETA1:
+            raise NoGaitFound(_out_of_range(z))
         F_new = P(z) - z
         J += np.outer(F_new - F - J @ dz, dz) / float(dz @ dz)  # Broyden's good update
         F = F_new
@@ -151,15 +173,113 @@ def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[n
     raise NoGaitFound(f"Newton did not converge in {max_iter} iterations (residual {res:.3g})")
 
 
+def _real_step(model: CompassModel, step: StepRecord) -> str:
+    """Why ``step`` is not a real step (standing or creeping near the equilibrium), or ''."""
+    p = model.params
+    if not step.step_length >= MIN_STEP_LENGTH * p.l:
+        return (f"the fixed point is no gait: step length {step.step_length:.3g} m < {MIN_STEP_LENGTH:g} l = "
+                f"{MIN_STEP_LENGTH * p.l:.3g} m (the walker stands or creeps)")
+    T_min = MIN_PERIOD * math.sqrt(p.l / p.g)
+    if not step.period >= T_min:
+        return f"the fixed point is no gait: period {step.period:.3g} s < {MIN_PERIOD:g} sqrt(l/g) = {T_min:.3g} s"
+    return ""
+
+
+def _solve(model: CompassModel, controller: Controller, guesses: Sequence[Sequence[float]], settle_steps: int,
+           tol: float, max_iter: int, tolerances: Tolerances) -> LimitCycle:
+    """Newton from each guess in turn (after ``settle_steps`` steps); the first real gait."""
+    P = PoincareMap(model, controller, tolerances)
+    errors = []
+    for guess in guesses:
+        z = _to_section(guess)
+        z[0] = -abs(z[0])
+        try:
+            if abs(z[0]) >= _MAX_THETA1:
+                raise NoGaitFound(_out_of_range(z))
+            z, res, it = _newton(P, _settle(P, z, settle_steps), tol, max_iter)
+            step = P.step(_to_state(z))
+            if isinstance(step, GaitFailure):  # the quadrature's extra evaluations found a singularity
+                raise NoGaitFound(f"the walker fails within the step from {_to_state(z)}: {step}", step)
+            why = _real_step(model, step)
+            if why:
+                raise NoGaitFound(why, kind="no_real_step")
+        except NoGaitFound as exc:
+            errors.append(exc)
+            continue
+        mult = np.linalg.eigvals(P.jacobian(z, rel=1e-7, central=False))
+        return LimitCycle(np.array(_to_state(z)), step, mult, res, it)
+    raise NoGaitFound("; ".join(e.reason for e in errors), errors[0].failure, errors[0].kind)
+
+
+def continue_gait(path: Path, x0: Sequence[float], *, ds: float = 0.25, min_ds: float = 1.0 / 256, tol: float = 1e-11,
+                  max_iter: int = 40, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                  describe: Callable[[float], str] | None = None) -> tuple[LimitCycle, int]:
+    """Natural-parameter continuation of the gait with fixed point ``x0`` at s = 0 of ``path`` to s = 1.
+
+    Each step is Newton without settling from a secant prediction of the fixed point, so the branch
+    is followed even where it is unstable; a failed step is halved, down to ``min_ds``. Returns the
+    gait at s = 1 and the number of solved points; raises NoGaitFound with ``broke_at`` set (s, the
+    point's description from ``describe``, the failure kind) where the path breaks.
+    """
+    s, z, z_prev, ds_prev, points = 0.0, _to_section(x0), None, ds, 0
+    while True:
+        s_try = min(1.0, s + ds)
+        guess = z if z_prev is None else z + (z - z_prev) * (ds / ds_prev)
+        if abs(guess[0]) >= _MAX_THETA1:  # the secant left the physical range: no prediction
+            guess = z
+        model, law = path(s_try)
+        try:
+            lc = _solve(model, law, [_to_state(guess)], 0, tol, max_iter, tolerances)
+        except NoGaitFound as exc:
+            ds *= 0.5
+            if ds >= min_ds:
+                continue
+            where = describe(s_try) if describe is not None else f"s = {s_try:.6g}"
+            raise NoGaitFound(f"the path broke at s = {s_try:.6g} ({where}) after {points} solved points: "
+                              f"{exc.reason}", exc.failure, exc.kind,
+                              {"s": s_try, "at": where, "kind": exc.kind}) from None
+        points += 1
+        z_prev, ds_prev, s, z = z, s_try - s, s_try, _to_section(lc.fixed_point)
+        if s >= 1.0:
+            return lc, points
+        ds = min(2.0 * ds, 0.5)
+
+
+def table1_path(model: CompassModel, law: Controller) -> tuple[WalkerParams, Path]:
+    """The Table I parameters of ``model`` (its foot radius as the same fraction of l) and a path
+    from them to ``model.params``: masses, lengths and g geometric, R / l linear; same law and slope."""
+    p1 = model.params
+    p0 = WalkerParams(R=p1.R / p1.l * WalkerParams().l)
+
+    def at(s: float) -> tuple[CompassModel, Controller]:
+        if s >= 1.0:
+            return model, law
+        geo = {k: getattr(p0, k) ** (1.0 - s) * getattr(p1, k) ** s for k in ("mH", "m", "a", "b", "g")}
+        frac = (1.0 - s) * p0.R / p0.l + s * p1.R / p1.l
+        return make_model(model.name, WalkerParams(**geo, R=frac * (geo["a"] + geo["b"])), model.slope), law
+    return p0, at
+
+
+def _describe(path: Path) -> Callable[[float], str]:
+    def text(s: float) -> str:
+        p = path(s)[0].params
+        return ", ".join(f"{k} = {v:.6g}" for k, v in p.as_dict().items())
+    return text
+
+
 def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[float] | None = None, *,
                      settle_steps: int = 8, tol: float = 1e-11, max_iter: int = 40,
-                     tolerances: Tolerances = DEFAULT_TOLERANCES) -> LimitCycle:
+                     tolerances: Tolerances = DEFAULT_TOLERANCES, continuation: bool = True) -> LimitCycle:
     """Fixed point of the Poincare map on the post-impact section (theta2 = -theta1).
 
     ``x0`` is a post-impact guess (default: DEFAULT_GUESSES in turn). ``settle_steps`` forward steps
     are walked first, which lands near an attracting gait: the stable one of a stable/unstable
-    pair. For an unstable gait pass a close ``x0`` with ``settle_steps=0``. Raises NoGaitFound
-    with a reason when there is no gait nearby.
+    pair. For an unstable gait pass a close ``x0`` with ``settle_steps=0``. Newton converges when
+    |P(z) - z| <= ``tol`` |z| (inf norms), and a gait must be a real step (MIN_STEP_LENGTH,
+    MIN_PERIOD). If this direct search fails and ``continuation`` is set, the Table I gait of the
+    same model and law is continued to the parameters of ``model`` (:func:`table1_path`);
+    ``route`` of the result says which way found it. Raises NoGaitFound with a reason (and where
+    the continuation broke) when there is no gait.
     """
     if x0 is not None:
         try:
@@ -168,18 +288,25 @@ def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[f
             x0 = ()
         if len(x0) != 4 or not all(math.isfinite(v) for v in x0):
             raise ValueError("x0 must be None or 4 finite numbers [theta1, theta2, dtheta1, dtheta2]")
-    P = PoincareMap(model, controller, tolerances)
-    errors = []
-    for guess in ([x0] if x0 is not None else DEFAULT_GUESSES):
-        z = _to_section(guess)
-        z[0] = -abs(z[0])
-        try:
-            z, res, it = _newton(P, _settle(P, z, settle_steps), tol, max_iter)
-        except NoGaitFound as exc:
-            errors.append(exc)
-            continue
-        step = P.step(_to_state(z))
-        assert isinstance(step, StepRecord)
-        mult = np.linalg.eigvals(P.jacobian(z, rel=1e-7, central=False))
-        return LimitCycle(np.array(_to_state(z)), step, mult, res, it)
-    raise NoGaitFound("; ".join(e.reason for e in errors), errors[0].failure)
+    guesses = [x0] if x0 is not None else DEFAULT_GUESSES
+    try:
+        return _solve(model, controller, guesses, settle_steps, tol, max_iter, tolerances)
+    except NoGaitFound as exc:
+        direct = exc
+    p0, path = table1_path(model, controller)
+    if not continuation or p0 == model.params or direct.kind == FailureKind.EFFORT_LIMIT.value:
+        raise direct
+    start_text = "Table I (" + ", ".join(f"{k} = {v:g}" for k, v in p0.as_dict().items()) + ")"
+    try:
+        start = _solve(path(0.0)[0], controller, DEFAULT_GUESSES, 8, tol, max_iter, tolerances)
+    except NoGaitFound as exc:
+        raise NoGaitFound(f"direct search: {direct.reason}; no gait of the same model and law at {start_text} "
+                          f"to continue from: {exc.reason}", direct.failure, direct.kind) from None
+    try:
+        lc, points = continue_gait(path, start.fixed_point, tol=tol, max_iter=max_iter, tolerances=tolerances,
+                                   describe=_describe(path))
+    except NoGaitFound as exc:
+        raise NoGaitFound(f"direct search: {direct.reason}; continuation from {start_text}: {exc.reason}",
+                          exc.failure, exc.kind, exc.broke_at) from None
+    return LimitCycle(lc.fixed_point, lc.step, lc.floquet_multipliers, lc.residual, lc.iterations,
+                      f"continuation from {start_text} in {points} points")

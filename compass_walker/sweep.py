@@ -26,7 +26,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from .controllers import Controller, make_controller
-from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
+from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle
 from .models import CompassModel, make_model
 from .params import WalkerParams
 
@@ -171,6 +171,14 @@ def _failure_kind(exc: NoGaitFound) -> str:
     return exc.failure.kind.value if exc.failure is not None else "no_convergence"
 
 
+def _continue(spec: Sweep, series_value: float, v0: float, v1: float, x0: Sequence[float]) -> LimitCycle:
+    """The gait at ``v1`` continued from fixed point ``x0`` at ``v0`` in one step: the grid is the
+    resolution (halving here cost 20-35 % more time on the paper's sweeps and found no more gaits)."""
+    def path(s: float) -> tuple[CompassModel, Controller]:
+        return spec.build(series_value, v1 if s >= 1.0 else v0 + s * (v1 - v0))
+    return continue_gait(path, x0, ds=1.0, min_ds=1.0, describe=lambda s: f"{spec.param} = {v1:g}")[0]
+
+
 def solve_point(spec: Sweep, series_value: float, value: float, guess: Sequence[float] | None = None,
                 guess_value: float = math.nan) -> tuple[SweepRow, np.ndarray | None]:
     """The gait at one point: continuation from ``guess`` (the fixed point found at ``guess_value``;
@@ -181,10 +189,11 @@ def solve_point(spec: Sweep, series_value: float, value: float, guess: Sequence[
     """
     model, law = spec.build(series_value, value)
     reasons, kinds = [], []
-    attempts = ([(guess, 0, f"continuation from {spec.param} = {guess_value:g}")] if guess is not None else [])
-    for x0, settle, what in attempts + [(None, 8, "fresh search")]:
+    attempts = ([(guess, f"continuation from {spec.param} = {guess_value:g}")] if guess is not None else [])
+    for x0, what in attempts + [(None, "fresh search")]:
         try:
-            lc = find_limit_cycle(model, law, x0, settle_steps=settle)
+            lc = (find_limit_cycle(model, law, continuation=False) if x0 is None
+                  else _continue(spec, series_value, guess_value, value, x0))
         except NoGaitFound as exc:
             reasons.append(f"{what}: {exc.reason}")
             kinds.append(_failure_kind(exc))
@@ -207,9 +216,8 @@ def run_series(spec: Sweep, series_value: float, tick: Callable[[], None] | None
             tick()
     for i in range(len(values) - 2, -1, -1):  # extend each gait region backwards by continuation
         if fixed[i] is None and fixed[i + 1] is not None:
-            model, law = spec.build(series_value, values[i])
             try:
-                lc = find_limit_cycle(model, law, fixed[i + 1], settle_steps=0)
+                lc = _continue(spec, series_value, values[i + 1], values[i], fixed[i + 1])
             except NoGaitFound as exc:
                 rows[i] = replace(rows[i], failure_kind=_failure_kind(exc), reason=(
                     f"continuation from {spec.param} = {values[i + 1]:g}: {exc.reason}; {rows[i].reason}"))

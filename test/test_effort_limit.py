@@ -28,7 +28,8 @@ def test_a_pathological_step_ends_as_a_typed_failure():
     assert "5000 integrator steps" in res.failure.reason and "max_integrator_steps" in res.failure.reason
     assert res.failure.time < 1.0 and res.failure.step_index == 0
     with pytest.raises(NoGaitFound) as exc:
-        find_limit_cycle(model, law, (-0.25, 0.25, 1.1, 0.4), tolerances=Tolerances(max_integrator_steps=300))
+        find_limit_cycle(model, law, (-0.25, 0.25, 1.1, 0.4), tolerances=Tolerances(max_integrator_steps=300),
+                         continuation=False)
     assert exc.value.failure.kind is FailureKind.EFFORT_LIMIT
 
 

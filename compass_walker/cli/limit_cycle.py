@@ -26,8 +26,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         lc = find_limit_cycle(model, law, guess, settle_steps=0 if args.no_settle else 8)
     except NoGaitFound as exc:
-        print(dump_json({"error": "no gait found", "reason": exc.reason,
-                         "failure": exc.failure.kind.value if exc.failure else None}))
+        print(dump_json({"error": "no gait found", "reason": exc.reason, "kind": exc.kind,
+                         "failure": exc.failure.kind.value if exc.failure else None,
+                         "continuation_broke_at": exc.broke_at}))
         return EXIT_NO_GAIT
     out = lc.descriptors()
     out.update(model=model.name, law=cfg.law, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,

@@ -1,0 +1,151 @@
+"""What find_limit_cycle reports: only real gaits (no creeping near the standing equilibrium), found
+directly or by continuation from the Table I gait, else a typed NoGaitFound naming where it broke."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from compass_walker import (
+    FailureKind,
+    NoGaitFound,
+    WalkerParams,
+    find_limit_cycle,
+    make_controller,
+    make_model,
+    simulate,
+)
+from compass_walker.cli import EXIT_NO_GAIT, EXIT_OK, main
+from compass_walker.limit_cycle import MIN_PERIOD, MIN_STEP_LENGTH, PoincareMap
+
+KINDS = {k.value for k in FailureKind} | {"no_convergence", "singular_jacobian", "no_real_step"}
+
+
+def assert_real_gait(model, law, lc):
+    """A real step, and a fixed point that maps to itself to a relative tolerance."""
+    p = model.params
+    assert lc.step_length >= MIN_STEP_LENGTH * p.l and lc.period >= MIN_PERIOD * math.sqrt(p.l / p.g)
+    assert lc.speed > 0 and lc.step.com_advance > 0
+    x = lc.fixed_point
+    assert x[1] == -x[0] and x[0] < 0
+    z = x[[0, 2, 3]]
+    assert np.max(np.abs(PoincareMap(model, law)(z) - z)) <= 1e-9 * np.max(np.abs(z))
+    np.testing.assert_allclose(lc.step.x_plus, x, rtol=0, atol=1e-9 * np.max(np.abs(x)))
+
+
+# ---- 10.1: no creeping "gait" ------------------------------------------------------------------
+
+CREEP = (-7.747677749716015e-05, 7.747677749716015e-05, 0.00032966440937447683, 0.0003296644095147035)
+"""The 'gait' main used to report for the passive semicircular walker on level ground (2e-4 m/s)."""
+
+
+def test_passive_walker_on_level_ground_has_no_gait():
+    model = make_model("semicircular", WalkerParams(R=0.5))
+    law = make_controller("passive", model)
+    with pytest.raises(NoGaitFound) as exc:
+        find_limit_cycle(model, law)
+    assert exc.value.kind in KINDS and exc.value.reason
+    # from the creeping state itself: the relative test does not accept |P(z) - z| ~ |z|^3 ...
+    with pytest.raises(NoGaitFound):
+        find_limit_cycle(model, law, CREEP, settle_steps=0, continuation=False)
+    # ... and a loose tolerance still cannot make it a gait: its step is 0.15 mm
+    with pytest.raises(NoGaitFound, match=r"step length .* \(the walker stands or creeps\)") as exc:
+        find_limit_cycle(model, law, CREEP, settle_steps=0, tol=1e-6, continuation=False)
+    assert exc.value.kind == "no_real_step"
+
+
+def test_cli_exits_3_for_the_creeping_case(capsys):
+    rc = main(["limit-cycle", "--model", "semicircular", "--control", "passive", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == EXIT_NO_GAIT == 3 and d["error"] == "no gait found" and d["kind"] in KINDS and d["reason"]
+
+
+LAWS = st.sampled_from([
+    ("flat", "ctr", 0.0), ("flat", "vpdw", 0.0), ("semicircular", "uvpdw", 0.0), ("flat", "passive", 0.05),
+    ("semicircular", "passive", 0.0), ("semicircular", "passive", 0.03)])
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(law=LAWS, mH=st.floats(2.0, 40.0), m=st.floats(1.0, 20.0), a=st.floats(0.25, 1.0), b=st.floats(0.25, 1.0),
+       r=st.floats(0.2, 0.7), phi=st.floats(0.01, 0.03), mu=st.floats(1.0, 10.0))
+def test_every_reported_gait_is_a_real_step(law, mH, m, a, b, r, phi, mu):
+    name, law_name, slope = law
+    model = make_model(name, WalkerParams(mH=mH, m=m, a=a, b=b, R=r * (a + b) if name != "flat" else 0.0), slope)
+    ctrl = make_controller(law_name, model, phi=phi, mu=mu)
+    try:
+        lc = find_limit_cycle(model, ctrl)
+    except NoGaitFound as exc:
+        assert exc.kind in KINDS and exc.reason
+        return
+    assert_real_gait(model, ctrl, lc)
+    assert lc.route == "direct" or lc.route.startswith("continuation from Table I")
+
+
+# ---- 10.3: continuation from the Table I gait --------------------------------------------------
+
+# Found by a random search over masses and lengths (60 sets: 19 direct, 30 by continuation, 11 none):
+# the default guesses fall or hit the ground, the Table I gait continued to these parameters is stable.
+CONTINUED = {
+    "flat ctr mu 8, heavy hip": ("flat", {"mH": 27.567, "m": 5.606, "a": 0.356, "b": 0.89}, "ctr", 8.0, "hip_on_ground"),
+    "flat ctr mu 2.5, heavy legs": ("flat", {"mH": 3.865, "m": 10.597, "a": 0.322, "b": 0.485}, "ctr", 2.5,
+                                    "fell_backward"),
+    "flat vpdw, long legs": ("flat", {"mH": 16.388, "m": 11.467, "a": 0.627, "b": 1.152}, "vpdw", 0.0, "hip_on_ground"),
+    "semicircular uvpdw, light hip": ("semicircular", {"mH": 2.457, "m": 20.173, "a": 0.411, "b": 0.332, "R": 0.371},
+                                      "uvpdw", 0.0, "fell_backward"),
+}
+
+
+@pytest.mark.parametrize("case", list(CONTINUED))
+def test_continuation_finds_the_gait_the_direct_search_misses(case):
+    name, params, law_name, mu, direct_kind = CONTINUED[case]
+    model = make_model(name, WalkerParams(**params))
+    law = make_controller(law_name, model, phi=0.02 if law_name != "uvpdw" else 0.01, mu=mu)
+    with pytest.raises(NoGaitFound) as exc:
+        find_limit_cycle(model, law, continuation=False)
+    assert exc.value.kind == direct_kind
+    lc = find_limit_cycle(model, law)
+    assert lc.route.startswith("continuation from Table I (mH = 10, m = 5, a = 0.5, b = 0.5") and "points" in lc.route
+    assert_real_gait(model, law, lc)
+    assert lc.stable
+    # a gait to walk on: 20 steps from its fixed point, each the same step
+    res = simulate(model, law, lc.fixed_point, 20, record=False)
+    assert res.walked and max(abs(s.period - lc.period) for s in res.steps) < 1e-8
+
+
+def test_continuation_that_breaks_says_where():
+    """Passive walker, slope 0.0525, heavy long legs: the Table I gait falls on the way."""
+    model = make_model("flat", WalkerParams(mH=4.557, m=22.343, a=0.311, b=1.005), slope=0.0525)
+    with pytest.raises(NoGaitFound) as exc:
+        find_limit_cycle(model, make_controller("passive", model))
+    e = exc.value
+    assert e.broke_at is not None and 0.0 < e.broke_at["s"] < 1.0 and e.broke_at["kind"] in KINDS
+    assert e.kind == e.broke_at["kind"]
+    assert "direct search:" in e.reason and "continuation from Table I" in e.reason
+    assert f"broke at s = {e.broke_at['s']:.6g}" in e.reason and "mH = " in e.broke_at["at"]
+
+
+def test_table1_itself_is_not_continued():
+    model = make_model("flat")  # level ground, passive: no gait, and nothing to continue from
+    with pytest.raises(NoGaitFound) as exc:
+        find_limit_cycle(model, make_controller("passive", model))
+    assert exc.value.broke_at is None and "continuation" not in exc.value.reason
+
+
+def test_cli_reports_the_route(capsys):
+    name, params, law_name, mu, _ = CONTINUED["flat ctr mu 2.5, heavy legs"]
+    argv = ["limit-cycle", "--model", name, "--control", law_name, "--phi", "0.02", "--mu", str(mu)]
+    argv += [x for k, v in params.items() for x in (f"--{k}", str(v))]
+    assert main([*argv, "--json"]) == EXIT_OK
+    d = json.loads(capsys.readouterr().out)
+    assert d["route"].startswith("continuation from Table I") and d["stable"] is True
+    assert main(["limit-cycle", "--model", "flat", "--control", "ctr", "--json"]) == EXIT_OK
+    assert json.loads(capsys.readouterr().out)["route"] == "direct"
+    argv = ["limit-cycle", "--model", "flat", "--control", "passive", "--slope", "0.0525", "--mH", "4.557",
+            "--m", "22.343", "--a", "0.311", "--b", "1.005", "--json"]
+    assert main(argv) == EXIT_NO_GAIT
+    d = json.loads(capsys.readouterr().out)
+    assert d["continuation_broke_at"]["kind"] == d["kind"] and 0 < d["continuation_broke_at"]["s"] < 1
