@@ -40,8 +40,14 @@ def ours() -> dict:
     t_map = _best_of(lambda: P(z), repeat=7, number=50)
     t_lc = _best_of(lambda: cw.find_limit_cycle(model, law, tolerances=tol), repeat=7, number=3)
     lc = cw.find_limit_cycle(model, law, tolerances=tol)
+    ctr = cw.make_model("flat")  # CTR mu = 2.5: the hip power changes sign within the step
+    ctr_law = cw.make_controller("ctr", ctr, phi=0.02, mu=2.5)
+    P_ctr = PoincareMap(ctr, ctr_law, tol)
+    x_ctr = cw.find_limit_cycle(ctr, ctr_law).fixed_point
+    t_sr = _best_of(lambda: P_ctr.step(x_ctr, quadrature=True), repeat=7, number=20)
+    t_ctr = _best_of(lambda: P_ctr.step(x_ctr, quadrature=False), repeat=7, number=20)
     return {"map": t_map, "search": t_lc, "error": float(np.max(np.abs(lc.fixed_point - ref.fixed_point))),
-            "period": lc.period}
+            "period": lc.period, "sr": t_sr, "ctr": t_ctr}
 
 
 def main() -> int:
@@ -49,6 +55,8 @@ def main() -> int:
     row = ours()
     print(f"ours  DOP853 rtol {cw.Tolerances().rtol:g}: {row['map'] * 1e3:7.3f} ms per step (Poincare map), "
           f"limit-cycle search {row['search'] * 1e3:6.1f} ms, fixed-point error {row['error']:.1e}")
+    print(f"ours  CTR mu 2.5 step: {row['ctr'] * 1e3:7.3f} ms without, {row['sr'] * 1e3:7.3f} ms with the actuator "
+          f"works (SR, power zeros located): ratio {row['sr'] / row['ctr']:.2f}")
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     try:
         import drake_compass
