@@ -69,6 +69,23 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
     return gq
 
 
+def _hermite_power_root(w0: float, w1: float, g0: float, g1: float) -> float:
+    """The s in (0, 1) where the derivative of the cubic Hermite interpolant of the work (values
+    w0, w1, derivatives g0, g1 in s, of opposite signs) vanishes; 0.5-bisection-like fallback."""
+    qa = 6.0 * (w0 - w1) + 3.0 * (g0 + g1)  # dW/ds = qa s^2 + qb s + g0
+    qb = 6.0 * (w1 - w0) - 4.0 * g0 - 2.0 * g1
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * g0
+        if disc >= 0.0:
+            r = math.sqrt(disc)
+            for s in ((-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)):
+                if 0.0 < s < 1.0:
+                    return s
+    elif qb != 0.0 and 0.0 < -g0 / qb < 1.0:
+        return -g0 / qb
+    return g0 / (g0 - g1)  # linear interpolation of the power
+
+
 class HybridStepper:
     """The walker's hybrid state advanced in time: stance integration, heel strikes, failures.
 
@@ -182,7 +199,7 @@ class HybridStepper:
                 try:
                     tau, y_new = self._locate(f, y, k, hh, y_new)
                     if self.quadrature:
-                        self._split_at_power_zeros(f, y, k, tau, f(*y_new[:4]))
+                        self._split_at_power_zeros(f, y, k, tau, y_new, f(*y_new[:4]))
                         y_new = (*y_new[:4], *(a + abs(w - s) for a, w, s in zip(self._abs, y_new[4:6], self._seg)))
                 except ControllerSingularity as exc:
                     self._fail(FailureKind.SINGULARITY, t, y, str(exc))
@@ -206,7 +223,7 @@ class HybridStepper:
                 break
             if self.quadrature:
                 try:
-                    self._split_at_power_zeros(f, y, k, hh, k_new)
+                    self._split_at_power_zeros(f, y, k, hh, y_new, k_new)
                 except ControllerSingularity as exc:
                     self._fail(FailureKind.SINGULARITY, t, y, str(exc))
                     break
@@ -260,27 +277,31 @@ class HybridStepper:
             self._abs[i] += abs(y[4 + i] - self._seg[i])
             self._seg[i] = y[4 + i]
 
-    def _split_at_power_zeros(self, f: Callable, y: tuple, k: tuple, h: float, k1: tuple) -> None:
+    def _split_at_power_zeros(self, f: Callable, y: tuple, k: tuple, h: float, y1: tuple, k1: tuple) -> None:
         """Close an interval wherever an actuator power changes sign within the step of ``h`` from
-        ``y`` (``k``, ``k1``: derivatives at its ends, powers at indices 2 and 3)."""
+        ``y`` to ``y1`` (``k``, ``k1``: derivatives at its ends, powers at indices 2 and 3)."""
         for i in (0, 1):
             if k[2 + i] * k1[2 + i] < 0.0:
-                w = self._work_at_power_zero(f, y, k, h, i, k1[2 + i])
+                w = self._work_at_power_zero(f, y, k, h, i, y1[4 + i], k1[2 + i])
                 self._abs[i] += abs(w - self._seg[i])
                 self._seg[i] = w
 
-    def _work_at_power_zero(self, f: Callable, y: tuple, k: tuple, h: float, i: int, p1: float) -> float:
-        """Signed work i where power i, of opposite signs at 0 and h, is zero: Illinois regula falsi
-        on re-integrated sub-steps. An error d in the root's time costs only O(d^2) in the work."""
-        a, b, pa, pb, side = 0.0, h, k[2 + i], p1, 0
-        tau_prev, w = math.nan, 0.0
+    def _work_at_power_zero(self, f: Callable, y: tuple, k: tuple, h: float, i: int, w1: float, p1: float) -> float:
+        """Signed work i where power i, of opposite signs at 0 and h, is zero: first guess the root
+        of the derivative of the work's cubic Hermite interpolant, then Illinois regula falsi on
+        re-integrated sub-steps. An error d in the root's time costs only p' d^2 / 2 ~ p^2 / (2 p')
+        in the work: the search stops when that, with p' the power's mean slope, is below 1e-3 rtol
+        of the work."""
+        p0, w0 = k[2 + i], y[4 + i]
+        a, b, pa, pb, side = 0.0, h, p0, p1, 0
+        tol = 2e-3 * self.tol.rtol * abs(p1 - p0) / h * (abs(w0) + abs(w1)) + 1e-300  # bound on p^2
+        tau = _hermite_power_root(w0, w1, p0 * h, p1 * h) * h
+        w = w0
         for _ in range(40):
-            tau = (a * pb - b * pa) / (pb - pa)
             y_tau, k_tau, _ = self._step(f, y, k, tau, 1.0, 1.0)
             p, w = k_tau[2 + i], y_tau[4 + i]
-            if p == 0.0 or abs(tau - tau_prev) <= 1e-10 * h:
+            if p * p <= tol:
                 break
-            tau_prev = tau
             if (p > 0.0) == (pb > 0.0):
                 b, pb = tau, p
                 if side == -1:
@@ -291,6 +312,7 @@ class HybridStepper:
                 if side == 1:
                     pb *= 0.5
                 side = 1
+            tau = (a * pb - b * pa) / (pb - pa)
         return w
 
     def _check_fall(self, t: float, h: float, y: tuple, y_new: tuple) -> bool:
