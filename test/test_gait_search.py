@@ -142,6 +142,9 @@ def test_cli_reports_the_route(capsys):
     assert main([*argv, "--json"]) == EXIT_OK
     d = json.loads(capsys.readouterr().out)
     assert d["route"].startswith("continuation from Table I") and d["stable"] is True
+    assert main([*argv, "--no-continuation", "--json"]) == EXIT_NO_GAIT
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "fell_backward" and d["continuation_broke_at"] is None
     assert main(["limit-cycle", "--model", "flat", "--control", "ctr", "--json"]) == EXIT_OK
     assert json.loads(capsys.readouterr().out)["route"] == "direct"
     argv = ["limit-cycle", "--model", "flat", "--control", "passive", "--slope", "0.0525", "--mH", "4.557",

@@ -15,6 +15,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="post-impact initial guess; with --no-settle Newton starts right there")
     p.add_argument("--no-settle", action="store_true", help="skip the forward steps before Newton "
                    "(to converge to an unstable gait near --guess)")
+    p.add_argument("--no-continuation", action="store_true", help="if the direct search fails, do not "
+                   "continue the Table I gait of the same model and law to these parameters")
     p.add_argument("--json", action="store_true", help="print one JSON object (the default output)")
     p.set_defaults(run=run)
 
@@ -24,7 +26,8 @@ def run(args: argparse.Namespace) -> int:
     model, law = cfg.build()
     guess = args.guess or (list(cfg.initial_state) or None)
     try:
-        lc = find_limit_cycle(model, law, guess, settle_steps=0 if args.no_settle else 8)
+        lc = find_limit_cycle(model, law, guess, settle_steps=0 if args.no_settle else 8,
+                              continuation=not args.no_continuation)
     except NoGaitFound as exc:
         print(dump_json({"error": "no gait found", "reason": exc.reason, "kind": exc.kind,
                          "failure": exc.failure.kind.value if exc.failure else None,
