@@ -248,16 +248,19 @@ def continue_gait(path: Path, x0: Sequence[float], *, ds: float = 0.25, min_ds: 
 
 def table1_path(model: CompassModel, law: Controller) -> tuple[WalkerParams, Path]:
     """The Table I parameters of ``model`` (its foot radius as the same fraction of l) and a path
-    from them to ``model.params``: masses, lengths and g geometric, R / l linear; same law and slope."""
+    from them to ``model.params``: masses, lengths and g geometric, R / l linear; same law, slope
+    and (non-circular) foot. Building a model on the path raises ValueError where the foot does not
+    fit the Table I leg."""
     p1 = model.params
     p0 = WalkerParams(R=p1.R / p1.l * WalkerParams().l)
+    foot = None if model.foot is None or model.foot.radius is not None else model.foot
 
     def at(s: float) -> tuple[CompassModel, Controller]:
         if s >= 1.0:
             return model, law
         geo = {k: getattr(p0, k) ** (1.0 - s) * getattr(p1, k) ** s for k in ("mH", "m", "a", "b", "g")}
         frac = (1.0 - s) * p0.R / p0.l + s * p1.R / p1.l
-        return make_model(model.name, WalkerParams(**geo, R=frac * (geo["a"] + geo["b"])), model.slope), law
+        return make_model(model.name, WalkerParams(**geo, R=frac * (geo["a"] + geo["b"])), model.slope, foot), law
     return p0, at
 
 
@@ -298,6 +301,9 @@ def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[f
     start_text = "Table I (" + ", ".join(f"{k} = {v:g}" for k, v in p0.as_dict().items()) + ")"
     try:
         start = _solve(path(0.0)[0], controller, DEFAULT_GUESSES, 8, tol, max_iter, tolerances)
+    except ValueError as exc:  # the foot does not fit the Table I leg
+        raise NoGaitFound(f"direct search: {direct.reason}; no Table I start: {exc}", direct.failure,
+                          direct.kind) from None
     except NoGaitFound as exc:
         raise NoGaitFound(f"direct search: {direct.reason}; no gait of the same model and law at {start_text} "
                           f"to continue from: {exc.reason}", direct.failure, direct.kind) from None
