@@ -3,8 +3,8 @@
 |power| has a kink at each zero of the power; the stepper integrates the signed powers and splits
 their integrals at located zeros. The reference here is independent of the library's integrator:
 SciPy's DOP853 with dense output and events at the heel strike and at the power zeros, then an
-adaptive quadrature of the power on each interval between zeros. Before the split, the hip work of
-VPDW/CTR gaits was off by 2e-5 to 1.5e-4 relative; the tolerance here is 1e-8.
+adaptive quadrature of the power on each interval between zeros. Before the split, the work of the
+power with a zero was off by 2e-5 to 3.5e-4 relative in every case with one; the tolerance is 1e-8.
 """
 from __future__ import annotations
 
