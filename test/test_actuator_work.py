@@ -18,7 +18,8 @@ from scipy.integrate import quad, solve_ivp
 from compass_walker import WalkerParams, find_limit_cycle, make_controller, make_model, simulate
 from compass_walker.simulation import HybridStepper
 
-# id: (model, R, law kwargs for make_controller, zeros of the (ankle, hip) power within the step)
+# id: (model, R, law kwargs for make_controller, zeros of the (ankle, hip) power within the step;
+# None: no ankle actuator, its power is identically 0)
 CASES = {
     "flat vpdw phi 0.02": ("flat", 0.0, {"name": "vpdw", "phi": 0.02}, (0, 1)),
     "flat ctr mu 2.5": ("flat", 0.0, {"name": "ctr", "phi": 0.02, "mu": 2.5}, (0, 1)),
@@ -26,6 +27,7 @@ CASES = {
     "flat vpdw ankle saturated at 1 N m": ("flat", 0.0, {"name": "vpdw", "phi": 0.02, "max_ankle": 1.0}, (0, 1)),
     "flat ctr mu 2.5 hip saturated at 1 N m": ("flat", 0.0, {"name": "ctr", "phi": 0.02, "mu": 2.5, "max_hip": 1.0}, (0, 1)),
     "virtual-flat uvpdw R 0.5": ("virtual-flat", 0.5, {"name": "uvpdw", "phi": 0.01}, (1, 0)),
+    "semicircular uvpdw R 0.5": ("semicircular", 0.5, {"name": "uvpdw", "phi": 0.01}, (None, 0)),
 }
 
 
@@ -70,7 +72,7 @@ def test_absolute_works_match_a_quadrature_split_at_the_power_zeros(case):
     step = lc.step
     T, (ankle, hip), counts = reference_works(model, law, step.x_start)
     assert step.period == pytest.approx(T, rel=1e-10)  # the reference walks the same step
-    assert tuple(counts) == zeros  # the kinks to get right
+    assert all(n == z for n, z in zip(counts, zeros) if z is not None)  # the kinks to get right
     assert step.ankle_abs_work == pytest.approx(ankle, rel=1e-8, abs=1e-12)
     assert step.hip_abs_work == pytest.approx(hip, rel=1e-8, abs=1e-12)
     p = model.params
@@ -78,7 +80,7 @@ def test_absolute_works_match_a_quadrature_split_at_the_power_zeros(case):
     assert step.specific_resistance == pytest.approx(real / (p.M * p.g * step.com_advance), rel=1e-8)
     # |work| >= net work dE (Eq. 31), with equality iff no power changes sign
     total = step.ankle_abs_work + step.hip_abs_work
-    if sum(zeros):
+    if any(zeros):
         assert total > step.restored_energy * (1 + 1e-6)
     else:
         assert total == pytest.approx(step.restored_energy, rel=1e-9)
