@@ -65,12 +65,12 @@ def test_directory_that_is_not_a_bag(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("storage", STORAGES)
 def test_bag_without_metadata(tmp_path: Path, storage: str) -> None:
-    bag = _bag(tmp_path, storage)
+    """Recovered when it holds messages (test_bags_durable.py); an error when it holds none."""
+    bag = _bag(tmp_path, storage, count=0)
     (bag / "metadata.yaml").unlink()
-    with pytest.raises(MissingMetadataError, match="no metadata.yaml") as err:
+    with pytest.raises(MissingMetadataError, match="no metadata.yaml.*no complete message") as err:
         load(bag)
     assert STORAGES[storage][0] in str(err.value)
-    assert "ros2 bag reindex" in str(err.value)
 
 
 @pytest.mark.parametrize("storage", STORAGES)

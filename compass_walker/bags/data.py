@@ -145,6 +145,8 @@ class BagData:
     ``definitions`` maps each suite topic present to where its message definitions came from:
     ``'bag'`` (embedded in the bag) or ``'compass_walker'`` (the package's ``.msg`` files and
     rosbags' standard types, used when the bag carries none for that topic).
+    ``recovered`` is None for a finished bag; for a recording that did not finish (no
+    ``metadata.yaml``), what was recovered from it (:mod:`compass_walker.bags.recover`).
     """
 
     path: Path
@@ -161,3 +163,4 @@ class BagData:
     gait_metrics: GaitMetricsStream
     failures: GaitFailureStream
     clock: ClockStream
+    recovered: str | None = None

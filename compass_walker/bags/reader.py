@@ -39,9 +39,9 @@ from .errors import (
     BagSchemaError,
     CorruptBagError,
     ForeignBagError,
-    MissingMetadataError,
     NotABagError,
 )
+from .recover import recover
 from .typestore import build_typestore
 
 FROM_BAG = "bag"
@@ -57,40 +57,60 @@ _STORAGE_SUFFIXES = (".mcap", ".db3", ".mcap.zstd", ".db3.zstd")
 def load(path: str | os.PathLike[str]) -> BagData:
     """Read the suite's topics from the rosbag2 directory ``path`` into numpy arrays.
 
-    Raises a :class:`~compass_walker.bags.errors.BagError` subclass naming the path and the
-    problem for anything that is not a readable bag holding at least one suite topic.
+    A directory with storage files but no ``metadata.yaml`` (a recording that did not finish) is
+    recovered up to its last complete chunk or commit (:mod:`.recover`); ``BagData.recovered``
+    then says so. Raises a :class:`~compass_walker.bags.errors.BagError` subclass naming the path
+    and the problem for anything that is not a readable bag holding at least one suite topic.
     """
     bag = Path(path)
-    _check_layout(bag)
-    _check_storage_files(bag)
+    storage = _check_layout(bag)
+    _check_storage_files(bag, recovering=bool(storage))
     fallback = build_typestore("jazzy")
-    try:
-        reader = AnyReader([bag], default_typestore=fallback)
-        reader.open()
-    except Exception as err:  # rosbags raises many types; all mean "cannot open this bag"
-        raise _open_error(bag, err) from err
-    try:
-        topics, definitions, columns = _read(bag, reader, fallback)
-    finally:
-        reader.close()
+    if storage:
+        found = recover(bag, storage)
+        store = found.typestore()
+        channels = [(topic, msgtype, msgtype in found.definitions and msgtype in store.types)
+                    for topic, msgtype in found.types.items()]
+        counts = {topic: 0 for topic in found.types}
+        for topic, _, _ in found.messages:
+            counts[topic] += 1
+        topics, definitions, columns = _read(bag, counts, channels, store, iter(found.messages), fallback)
+        recovered: str | None = found.summary
+    else:
+        try:
+            reader = AnyReader([bag], default_typestore=fallback)
+            reader.open()
+        except Exception as err:  # rosbags raises many types; all mean "cannot open this bag"
+            raise _open_error(bag, err) from err
+        try:
+            ours = [conn for conn in reader.connections if conn.topic in TOPIC_TYPES]
+            channels = [(conn.topic, conn.msgtype, _has_definition(conn, reader.typestore)) for conn in ours]
+            messages = ((conn.topic, log_time, raw) for conn, log_time, raw in _guarded(bag, reader.messages(ours)))
+            counts = {name: info.msgcount for name, info in reader.topics.items()}
+            topics, definitions, columns = _read(bag, counts, channels, reader.typestore, messages, fallback)
+        finally:
+            reader.close()
+        recovered = None
     streams = {topic.key: _BUILDERS[topic.key](columns[topic.name]) for topic in TOPICS}
-    return BagData(path=bag, topics=topics, definitions=definitions, **streams)
+    return BagData(path=bag, topics=topics, definitions=definitions, recovered=recovered, **streams)
 
 
 def _is_storage(name: str) -> bool:
     return name.endswith(_STORAGE_SUFFIXES)
 
 
-def _check_layout(bag: Path) -> None:
-    """Refuse, with a precise message, anything that is not a directory with metadata.yaml."""
+def _check_layout(bag: Path) -> list[Path]:
+    """Refuse, with a precise message, anything that is not a directory with metadata.yaml or storage
+    files; returns the storage files to recover when there is no metadata.yaml (else [])."""
     if not bag.exists():
         raise BagNotFoundError(bag, "does not exist")
     if not bag.is_dir():
         in_bag = _is_storage(bag.name) or bag.name == "metadata.yaml"
         hint = f"; pass its directory {bag.parent}" if in_bag else ""
         raise NotABagError(bag, f"is a file, not a rosbag2 bag directory{hint}")
+    _refuse_special_files(bag)
     if (bag / "metadata.yaml").is_file():
-        return
+        return []
     try:
         entries = sorted(entry.name for entry in bag.iterdir())
     except OSError as err:
@@ -99,28 +119,39 @@ def _check_layout(bag: Path) -> None:
         raise NotABagError(bag, "is an empty directory, not a rosbag2 bag")
     storage = [name for name in entries if _is_storage(name)]
     if storage:
-        raise MissingMetadataError(
-            bag, f"has storage file(s) {', '.join(storage)} but no metadata.yaml (the recording "
-            f"did not finish cleanly, or the file was removed); `ros2 bag reindex {bag}` can "
-            "rebuild it")
+        return [bag / name for name in storage]
     shown = ", ".join(entries[:5]) + (", ..." if len(entries) > 5 else "")
     raise NotABagError(bag, f"has no metadata.yaml, so it is not a rosbag2 bag (it holds {shown})")
 
 
-def _check_storage_files(bag: Path) -> None:
-    """Detect empty, foreign or truncated .mcap/.db3 files before rosbags reads them."""
+def _refuse_special_files(bag: Path) -> None:
+    """A FIFO, socket or device in the bag (reading a FIFO would block forever), or a directory named
+    like a bag file, is refused naming it."""
+    try:
+        entries = sorted(bag.iterdir())
+    except OSError as err:
+        raise BagReadError(bag, f"cannot list the directory: {err.strerror}") from err
+    for file in entries:
+        named = _is_storage(file.name) or file.name == "metadata.yaml"
+        if file.exists() and not file.is_file() and (named or not file.is_dir()):
+            kind = "a directory" if file.is_dir() else "not a regular file (a FIFO, socket or device)"
+            raise NotABagError(file, f"is {kind}: refused as part of a bag")
+
+
+def _check_storage_files(bag: Path, recovering: bool) -> None:
+    """Detect empty, foreign or (unless ``recovering``, where it is expected) truncated .mcap/.db3 files."""
     for file in sorted(bag.iterdir()):
         if file.suffix not in (".mcap", ".db3") or not file.is_file():
             continue
         try:
-            problem = _storage_problem(file)
+            problem = _storage_problem(file, recovering)
         except OSError as err:
             raise BagReadError(file, f"cannot read the storage file: {err.strerror}") from err
         if problem:
             raise CorruptBagError(file, problem)
 
 
-def _storage_problem(file: Path) -> str | None:
+def _storage_problem(file: Path, recovering: bool) -> str | None:
     size = file.stat().st_size
     if size == 0:
         return "the storage file is empty"
@@ -131,11 +162,13 @@ def _storage_problem(file: Path) -> str | None:
     if file.suffix == ".mcap":
         if not head.startswith(_MCAP_MAGIC):
             return "not an MCAP file (bad magic bytes)"
-        if size < 2 * len(_MCAP_MAGIC) or tail != _MCAP_MAGIC:
+        if not recovering and (size < 2 * len(_MCAP_MAGIC) or tail != _MCAP_MAGIC):
             return "truncated MCAP file: it does not end with the MCAP footer"
         return None
     if not head.startswith(_SQLITE_MAGIC) or len(head) < 100:
         return "not an SQLite database (bad header)"
+    if recovering:  # the rollback journal, if any, restores the database's committed size
+        return None
     page_size = int.from_bytes(head[16:18], "big")
     page_size = 65536 if page_size == 1 else page_size
     pages = int.from_bytes(head[28:32], "big")
@@ -157,11 +190,15 @@ def _open_error(bag: Path, err: Exception) -> BagError:
     return CorruptBagError(bag, f"cannot open the bag (storage: {_storage_names(bag)}): {detail}")
 
 
-def _read(bag: Path, reader: AnyReader, fallback: Typestore
+def _read(bag: Path, topics: dict[str, int], channels: list[tuple[str, str, bool]], bag_store: Typestore,
+          messages: Iterator[tuple[str, int, bytes]], fallback: Typestore
           ) -> tuple[dict[str, int], dict[str, str], dict[str, _Columns]]:
-    """Topic counts, definition sources and decoded messages of the suite's topics."""
-    topics = {name: info.msgcount for name, info in reader.topics.items()}
-    ours = [conn for conn in reader.connections if conn.topic in TOPIC_TYPES]
+    """Topic counts, definition sources and decoded messages of the suite's topics.
+
+    ``channels``: (topic, type, definition embedded in ``bag_store``) of the bag's topics;
+    ``messages``: (topic, log time, CDR bytes) in log-time order.
+    """
+    ours = [channel for channel in channels if channel[0] in TOPIC_TYPES]
     if not ours:
         found = ", ".join(sorted(topics)) or "no topics at all"
         raise ForeignBagError(
@@ -169,26 +206,28 @@ def _read(bag: Path, reader: AnyReader, fallback: Typestore
             f"it has {found}")
     stores: dict[str, Typestore] = {}
     definitions: dict[str, str] = {}
-    for conn in ours:
-        expected = TOPIC_TYPES[conn.topic]
-        if conn.msgtype != expected:
-            raise BagSchemaError(bag, f"{conn.topic} has type {conn.msgtype}, expected {expected}")
-        if _has_definition(conn, reader.typestore):
-            stores[conn.topic], definitions[conn.topic] = reader.typestore, FROM_BAG
+    for topic, msgtype, embedded in ours:
+        expected = TOPIC_TYPES[topic]
+        if msgtype != expected:
+            raise BagSchemaError(bag, f"{topic} has type {msgtype}, expected {expected}")
+        if embedded:
+            stores[topic], definitions[topic] = bag_store, FROM_BAG
         else:
-            stores.setdefault(conn.topic, fallback)
-            definitions.setdefault(conn.topic, FROM_PACKAGE)
+            stores.setdefault(topic, fallback)
+            definitions.setdefault(topic, FROM_PACKAGE)
     columns = {name: _Columns(bag, name) for name in TOPIC_TYPES}
-    for conn, log_time, raw in _guarded(bag, reader.messages(ours)):
-        msgtype = TOPIC_TYPES[conn.topic]
+    for topic, log_time, raw in messages:
+        if topic not in stores:
+            continue
+        msgtype = TOPIC_TYPES[topic]
         try:
-            message = stores[conn.topic].deserialize_cdr(raw, msgtype)
+            message = stores[topic].deserialize_cdr(raw, msgtype)
         except Exception as err:  # rosbags' serde raises several types
             raise BagDecodeError(
-                bag, f"the {msgtype} message at {log_time} ns on {conn.topic} cannot be decoded "
-                f"with the definitions {_SOURCES[definitions[conn.topic]]}: "
+                bag, f"the {msgtype} message at {log_time} ns on {topic} cannot be decoded "
+                f"with the definitions {_SOURCES[definitions[topic]]}: "
                 f"{err or type(err).__name__}") from err
-        columns[conn.topic].add(log_time, message)
+        columns[topic].add(log_time, message)
     return topics, definitions, columns
 
 

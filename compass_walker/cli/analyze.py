@@ -63,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
     except BagError as err:
         print(f"compass-walker: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if data.recovered:
+        print(f"compass-walker: warning: {data.path}: {data.recovered}", file=sys.stderr)
     cfg = result.config
     rows = [(m.step_index, m.t - m.period, m.period, m.step_length, m.com_advance, m.speed,
              m.specific_resistance, m.restored_energy, m.heel_strike_loss) for m in result.metrics]
@@ -89,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         if args.csv:
             write_csv(args.csv, COLUMNS, rows)
         if args.json:
-            summary = {"bag": str(data.path), "config_source": result.config_source, "config": cfg.as_dict(),
+            summary = {"bag": str(data.path), "recovered": data.recovered, "config_source": result.config_source, "config": cfg.as_dict(),
                        "torque_topic": result.torque_topic, "columns": list(COLUMNS),
                        "steps": [dict(zip(COLUMNS, row)) for row in rows],
                        "recorded_comparison": None if comparison is None else {

@@ -3,18 +3,22 @@
 With ``--bag DIR`` the run is the ROS suite's lockstep loop (``run_lockstep``: simulator,
 controller and analyzer components, zero-order-hold torques over ``control_period``), recorded
 into a new rosbag2 bag with the topics, types and stamps the nodes publish; the table then
-comes from the analyzer's per-step metrics. Without it, the library's ``simulate``.
+comes from the analyzer's per-step metrics. Without it, the library's ``simulate``. SIGINT or
+SIGTERM during ``--bag`` ends the run between two messages: the bag is closed with everything so
+far, the steps completed are printed, exit 130 / 143.
 """
 from __future__ import annotations
 
 import argparse
 import csv
 import importlib.util
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
-from ..components.messages import GaitFailureEvent, HeelStrike, WalkerState
+from ..components.messages import GaitFailureEvent, GaitMetrics, HeelStrike, WalkerState
 from ..config import WalkerConfig
 from ..gait import GaitFailure
 from ..limit_cycle import DEFAULT_GUESSES
@@ -101,17 +105,46 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived during a recording (``signum``)."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
 class _StepStarts:
-    """Observer of the lockstep messages: time and post-impact state at the start of each step."""
+    """Observer of the lockstep messages (called after each was written): time and post-impact state
+    at the start of each step, the analyzer's metrics; raises :class:`Interrupted` after a signal."""
 
     def __init__(self) -> None:
         self.starts: dict[int, tuple[float, tuple]] = {}
+        self.metrics: list[GaitMetrics] = []
+        self.signum: int | None = None
 
     def __call__(self, msg: object) -> None:
         if isinstance(msg, WalkerState) and not self.starts:
             self.starts[msg.step_index] = (msg.t, tuple(msg.state))
         elif isinstance(msg, HeelStrike):
             self.starts[msg.step_index + 1] = (msg.t, tuple(msg.post_impact_state))
+        elif isinstance(msg, GaitMetrics):
+            self.metrics.append(msg)
+        if self.signum is not None:
+            raise Interrupted(self.signum)
+
+
+@contextmanager
+def _signals_to(observer: _StepStarts) -> Iterator[None]:
+    """SIGINT and SIGTERM only mark ``observer``, which stops the run between two messages."""
+    def mark(signum: int, frame: object) -> None:
+        observer.signum = signum
+
+    previous = {sig: signal.signal(sig, mark) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
@@ -126,12 +159,19 @@ def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
     cfg = cfg.with_changes(**changes)
     starts = _StepStarts()
     storage = args.storage or "mcap"
+    interrupted = None
     try:
-        metrics, failure = record_lockstep(args.bag, cfg, args.steps, storage=storage, version=args.bag_version,
-                                           observer=starts)
+        with _signals_to(starts):
+            metrics, failure = record_lockstep(args.bag, cfg, args.steps, storage=storage,
+                                               version=args.bag_version, observer=starts)
     except BagError as err:
         print(f"compass-walker: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Interrupted as stop:
+        interrupted, metrics, failure = stop, starts.metrics, None
+        if not starts.starts:  # stopped before the first state: nothing to tabulate
+            print(f"# interrupted by {stop}: bag {args.bag} closed, no step recorded", file=sys.stderr)
+            return 128 + stop.signum
     rows = [(m.step_index, starts.starts[m.step_index][0], m.period, m.step_length, m.com_advance, m.speed,
              m.specific_resistance, m.restored_energy, m.heel_strike_loss,
              *(starts.starts[m.step_index][1][i] for i in (0, 2, 3))) for m in metrics]
@@ -143,4 +183,8 @@ def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
         write_csv(args.csv, COLUMNS, rows)
     if failure is not None:
         print_failure(failure)
+    if interrupted is not None:
+        print(f"# interrupted by {interrupted}: bag {args.bag} closed with the {len(rows)} step(s) completed "
+              "and every message so far", file=sys.stderr)
+        return 128 + interrupted.signum
     return EXIT_OK
