@@ -13,7 +13,7 @@ import yaml
 
 from compass_walker.bags import BagSink, BagWriter
 from compass_walker.cli import main
-from compass_walker.cli.analyze import COLUMNS, PLOTS
+from compass_walker.cli.analyze import COLUMNS, FLAG_COLUMNS, PLOTS
 from compass_walker.cli.simulate import COLUMNS as SIMULATE_COLUMNS
 from compass_walker.components.runner import run_lockstep
 from compass_walker.config import load_config
@@ -88,15 +88,16 @@ def test_analyze_prints_and_saves_the_recomputed_table(recorded: tuple, tmp_path
 
     with open(tmp_path / "a.csv", newline="") as fh:
         saved = list(csv.reader(fh))
-    assert tuple(saved[0]) == COLUMNS
+    assert tuple(saved[0]) == COLUMNS + FLAG_COLUMNS
     for a, b in zip(saved[1:], simulated):
-        assert [float(v) for v in a] == pytest.approx(b, abs=1e-9)
+        assert [float(v) for v in a[:9]] == pytest.approx(b, abs=1e-9) and a[9:] == ["1", ""]
 
     summary = json.loads((tmp_path / "a.json").read_text())
-    assert summary["bag"] == str(bag) and summary["columns"] == list(COLUMNS)
+    assert summary["bag"] == str(bag) and summary["columns"] == list(COLUMNS + FLAG_COLUMNS)
+    assert summary["gaps"] == [] and all(step["complete"] for step in summary["steps"])
     assert (summary["config_source"], summary["torque_topic"]) == ("/walker/config", "/walker/applied_torque")
     assert summary["config"] == load_config(Path(PRESET)).with_changes(steps=STEPS).as_dict()
-    assert [list(step) for step in summary["steps"]] == [list(COLUMNS)] * STEPS
+    assert [list(step) for step in summary["steps"]] == [list(COLUMNS + FLAG_COLUMNS)] * STEPS
     for step, b in zip(summary["steps"], simulated):
         assert [step[c] for c in COLUMNS] == pytest.approx(b, abs=1e-9)
     comparison = summary["recorded_comparison"]

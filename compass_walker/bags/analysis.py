@@ -32,6 +32,7 @@ from ..topics import (
 )
 from .data import BagData, GaitMetricsStream
 from .errors import BagContentError
+from .gaps import Gaps, find_gaps, segments
 from .reader import load
 
 CONFIG_GIVEN = "given"
@@ -47,6 +48,8 @@ class Replay:
     """One bag analysed: the config and torques used and the recomputed per-step metrics.
 
     ``torque_stamp_ns`` (N,) are the stamps of the states the ``torques`` (N, 2) answer.
+    ``gaps``: the streams' gaps (:mod:`.gaps`); ``metrics`` holds only the steps they leave complete,
+    ``gaps.excluded_steps()`` says which steps are left out and why.
     """
 
     config: WalkerConfig
@@ -55,6 +58,7 @@ class Replay:
     torque_stamp_ns: np.ndarray
     torques: np.ndarray
     metrics: list[GaitMetrics]
+    gaps: Gaps
 
 
 @dataclass(frozen=True)
@@ -111,8 +115,9 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
     if not len(st):
         raise BagContentError(data.path, f"holds no {WALKER_STATE.name} messages: nothing to analyse")
     topic, torque_ns, u = torque_samples(data)
+    gaps = find_gaps(data, config.control_period, topic, torque_ns)
     # at equal stamps the lockstep loop sends a heel strike (ending a tick), then the state, then its torque
-    events = sorted([(t, 0, i) for i, t in enumerate(hs.stamp_ns.tolist())]
+    events = sorted([(t, 0, i) for i, t in enumerate(hs.stamp_ns.tolist()) if i not in gaps.bad_strikes]
                     + [(t, 1, i) for i, t in enumerate(st.stamp_ns.tolist())]
                     + [(t, 2, i) for i, t in enumerate(torque_ns.tolist())])
     state_rows = list(zip(st.step_index.tolist(), st.stance_leg.tolist(), st.x.tolist(), st.com.tolist(),
@@ -122,20 +127,30 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
                            hs.energy_lost.tolist()))
     torques = u.tolist()
     applied = topic == APPLIED_TORQUE.name
-    analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
-    for t_ns, kind, i in events:
-        t = seconds(t_ns)
-        if kind == 0:
-            step, prev, new, pre, post, contact, lost = strike_rows[i]
-            analyzer.on_heel_strike(HeelStrike(t, step, prev, new, tuple(pre), tuple(post), contact, lost))
-        elif kind == 1:
-            step, leg, x, com, dcom, contact, energy = state_rows[i]
-            analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
-        elif applied:
-            analyzer.on_applied(AppliedTorque(t, (torques[i][0], torques[i][1])))
-        else:
-            analyzer.on_command(Command(t, (torques[i][0], torques[i][1])))
-    return Replay(config, source, topic, torque_ns, u, list(analyzer.metrics))
+    metrics: list[GaitMetrics] = []
+    for piece, (first_ns, last_ns) in enumerate(segments(gaps)):  # replayed apart: no step spans a gap
+        analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
+        for t_ns, kind, i in events:
+            if first_ns <= t_ns <= last_ns:
+                rows = strike_rows if kind == 0 else state_rows if kind == 1 else torques
+                _feed(analyzer, seconds(t_ns), kind, rows[i], applied)
+        metrics += analyzer.metrics[1:] if piece else analyzer.metrics  # after a gap the first step is partial
+    excluded = gaps.excluded_steps()
+    return Replay(config, source, topic, torque_ns, u, [m for m in metrics if m.step_index not in excluded], gaps)
+
+
+def _feed(analyzer: AnalyzerCore, t: float, kind: int, row: tuple | list, applied: bool) -> None:
+    """One recorded message into the analyzer: kind 0 heel strike, 1 state, 2 torque."""
+    if kind == 0:
+        step, prev, new, pre, post, contact, lost = row
+        analyzer.on_heel_strike(HeelStrike(t, step, prev, new, tuple(pre), tuple(post), contact, lost))
+    elif kind == 1:
+        step, leg, x, com, dcom, contact, energy = row
+        analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
+    elif applied:
+        analyzer.on_applied(AppliedTorque(t, (row[0], row[1])))
+    else:
+        analyzer.on_command(Command(t, (row[0], row[1])))
 
 
 def analyze(path: str | os.PathLike[str], config: WalkerConfig | str | os.PathLike[str] | None = None

@@ -27,6 +27,9 @@ COLUMNS = SIMULATE_COLUMNS[:9]
 """step, t_start, period, step_length, com_advance, speed, specific_resistance, restored_energy,
 heel_strike_loss: the first columns of ``simulate``'s table."""
 
+FLAG_COLUMNS = ("complete", "flags")
+"""Extra CSV/JSON columns: 1/0 (true/false) whether the step's streams are complete, and why not."""
+
 PLOTS = ("angles", "rates", "torques", "energy")
 """The time-history PNGs written by ``--plot DIR`` (``DIR/<name>.png``)."""
 
@@ -66,13 +69,24 @@ def run(args: argparse.Namespace) -> int:
     if data.recovered:
         print(f"compass-walker: warning: {data.path}: {data.recovered}", file=sys.stderr)
     cfg = result.config
-    rows = [(m.step_index, m.t - m.period, m.period, m.step_length, m.com_advance, m.speed,
-             m.specific_resistance, m.restored_energy, m.heel_strike_loss) for m in result.metrics]
+    excluded = result.gaps.excluded_steps()
+    for gap in result.gaps.gaps:
+        print(f"compass-walker: warning: {data.path}: gap in {gap.describe()}", file=sys.stderr)
+    if excluded:
+        print(f"compass-walker: warning: {data.path}: step(s) {', '.join(map(str, excluded))} left out of the "
+              "table (incomplete streams, see the gaps above)", file=sys.stderr)
+    nan = float("nan")
+    rows = sorted([(m.step_index, m.t - m.period, m.period, m.step_length, m.com_advance, m.speed,
+                    m.specific_resistance, m.restored_energy, m.heel_strike_loss) for m in result.metrics]
+                  + [(step, *(nan,) * (len(COLUMNS) - 1)) for step in excluded])
+    flags = [(0, excluded[r[0]]) if r[0] in excluded else (1, "") for r in rows]
     print(f"# bag {data.path}: {len(data.state)} states, {len(data.heel_strikes)} heel strikes; "
           f"torques from {result.torque_topic}")
     print(f"# config from {result.config_source}: {cfg.model} / {cfg.law}  phi={cfg.phi:g} mu={cfg.mu:g} "
           f"slope={cfg.slope:g} R={cfg.R:g} control_period={cfg.control_period:g}")
     print_table(COLUMNS, rows)
+    for step, reason in excluded.items():
+        print(f"# step {step} incomplete: {reason}")
     comparison = compare(result.metrics, data.gait_metrics)
     if comparison is not None:
         extra = "".join(f"; only {what}: steps {list(steps)}" for what, steps in (
@@ -89,11 +103,14 @@ def run(args: argparse.Namespace) -> int:
                    "state": list(event.state)}
     try:
         if args.csv:
-            write_csv(args.csv, COLUMNS, rows)
+            write_csv(args.csv, COLUMNS + FLAG_COLUMNS, [row + flag for row, flag in zip(rows, flags)])
         if args.json:
             summary = {"bag": str(data.path), "recovered": data.recovered, "config_source": result.config_source, "config": cfg.as_dict(),
-                       "torque_topic": result.torque_topic, "columns": list(COLUMNS),
-                       "steps": [dict(zip(COLUMNS, row)) for row in rows],
+                       "torque_topic": result.torque_topic, "columns": list(COLUMNS + FLAG_COLUMNS),
+                       "steps": [{**dict(zip(COLUMNS, row)), "complete": bool(flag[0]), "flags": flag[1]}
+                                 for row, flag in zip(rows, flags)],
+                       "gaps": [{"topic": g.topic, "after_t": g.after_ns / 1e9, "before_t": g.before_ns / 1e9,
+                                 "steps": list(g.steps), "problem": g.problem} for g in result.gaps.gaps],
                        "recorded_comparison": None if comparison is None else {
                            "steps": comparison.steps, "max_abs_diff": comparison.max_abs_diff,
                            "field": comparison.field, "step_index": comparison.step_index,

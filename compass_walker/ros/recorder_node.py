@@ -25,6 +25,10 @@ time of reception, the last stamp received on any topic (0 before any).
 SIGINT or SIGTERM stops the recording: the messages already waiting in the
 subscriptions are still written (for at most ``drain_timeout`` s), then the
 bag is closed, so everything received until the signal stays readable.
+What was received is flushed to the file at least every
+``compass_walker.bags.writer.FLUSH_INTERVAL`` s (mcap: a complete chunk;
+sqlite3: a commit), also while no message arrives, so after SIGKILL
+``load``/``analyze`` recover all but the last such interval.
 Needs the ``rosbags`` Python package.
 """
 
@@ -70,6 +74,7 @@ class RecorderNode(Node):
         super().__init__('recorder', **kwargs)
         params.declare(self, params.RECORDER_NAMES)
         from compass_walker.bags import BagError, BagWriter  # needs rosbags
+        from compass_walker.bags.writer import FLUSH_INTERVAL
 
         output = self.get_parameter('output').value or time.strftime(
             'compass_walker_%Y_%m_%d-%H_%M_%S')
@@ -82,6 +87,7 @@ class RecorderNode(Node):
             self.writer.open()
         except (BagError, ValueError) as exc:
             raise spin.RejectedConfiguration(f'recorder: {exc}') from exc
+        self.flush_timer = self.create_timer(FLUSH_INTERVAL, self._flush)
         self.counts = {topic.name: 0 for topic in TOPICS}
         self.total = 0
         self.sim_ns = 0
@@ -114,6 +120,10 @@ class RecorderNode(Node):
         self.writer.write_raw(topic, max(self.sim_ns, 0), data)
         self.counts[topic] += 1
         self.total += 1
+
+    def _flush(self):
+        if self.writer is not None:
+            self.writer.flush()
 
     def close(self):
         """Finish the bag (index and metadata.yaml); later messages are dropped."""
