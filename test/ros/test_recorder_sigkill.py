@@ -23,11 +23,10 @@ states are consecutive ticks and the recovered steps equal the walker's.
 
 import time
 
-import numpy as np
-import pytest
-
 from compass_walker.bags import analyze, load
 from compass_walker.topics import GAIT_METRICS
+import numpy as np
+import pytest
 from walker_suite import as_dicts, Collector, max_relative_difference, PRESET
 from walker_suite import SAME_RUN_RTOL, wait_for_metrics
 
@@ -41,11 +40,13 @@ def test_a_killed_recorder_leaves_a_recoverable_bag(start_node, ros_node, tmp_pa
     recorder = start_node('recorder', parameters={'output': str(bag), 'storage': storage})
     collector = Collector(ros_node, GAIT_METRICS.name)
     walker = start_node('walker', params_file=PRESET,
-                        parameters={'control_period': DT, 'wait_for_subscribers': 2})
+                        parameters={'control_period': DT, 'wait_for_subscribers': 3})
+    # 3 subscribers of /walker/state: the walker's controller and analyzer, the recorder
     wait_for_metrics(ros_node, collector, 2, {'walker': walker, 'recorder': recorder})
     file = bag / f'killed{SUFFIX[storage]}'
     start = time.monotonic()
-    while not (file.is_file() and file.stat().st_size > 200_000):  # flushed data, not a speed bound
+    # poll for flushed data (a size, not a speed bound)
+    while not (file.is_file() and file.stat().st_size > 200_000):
         assert recorder.running(), recorder.log()
         assert time.monotonic() - start < 120, 'the recorder never flushed'
         ros_node.spin_once(0.1)
@@ -54,8 +55,10 @@ def test_a_killed_recorder_leaves_a_recoverable_bag(start_node, ros_node, tmp_pa
     assert not (bag / 'metadata.yaml').exists()
 
     data = load(bag)
-    assert data.recovered and data.recovered.startswith('recovered a truncated bag'), data.recovered
+    assert data.recovered, data.recovered
+    assert data.recovered.startswith('recovered a truncated bag'), data.recovered
     assert len(data.config) == 1 and len(data.state) > 100, data.topics
+    assert data.state.stamp_ns[0] == 0
     ticks = np.diff(data.state.stamp_ns)
     assert (ticks == round(DT * 1e9)).all()
     recomputed = as_dicts(analyze(bag))
