@@ -29,6 +29,7 @@ from .controllers import Controller, make_controller
 from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
 from .models import CompassModel, make_model
 from .params import WalkerParams
+from .pools import process_pool
 
 SWEEPABLE = ("R", "a", "gamma", "phi", "mu")
 HOLDS = ("M", "m")
@@ -259,11 +260,19 @@ def default_jobs() -> int:
         return os.cpu_count() or 1
 
 
-def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None) -> list[SweepRow]:
-    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process).
+def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
+              scheduler: str | None = None) -> list[SweepRow]:
+    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process),
+    or one task per series on the Dask cluster at ``scheduler``.
 
     Rows come back in series order, each series in value order.
     """
+    if scheduler is not None:
+        from .distributed import run_tasks
+        n = len(spec.values)
+        done = (lambda _i: progress.advance(n)) if progress is not None else None
+        return [r for rows in run_tasks(run_series, [(spec, s) for s in spec.series_values], scheduler=scheduler,
+                                        done=done) for r in rows]
     jobs = min(default_jobs() if jobs is None else jobs, len(spec.series_values))
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
@@ -272,8 +281,7 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
         return [r for s in spec.series_values for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
-    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                                initargs=(ticks,)) as pool:
+    with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
         futures = [pool.submit(_series_task, spec, s) for s in spec.series_values]
         pending = set(futures)
         while pending:
