@@ -1,11 +1,11 @@
 # Build and test compass_walker + compass_walker_msgs on real ROS 2 binary
-# distributions (Humble on Ubuntu 22.04, Jazzy on Ubuntu 24.04).
+# distributions: Humble on Ubuntu 22.04, Jazzy and Kilted on Ubuntu 24.04.
 #
 # NOTE: this workflow has NOT been run.  The machines this project is developed
 # and CI-tested on have no GitHub Actions runner, no Ubuntu and no ROS
-# distribution (only the unofficial ros-jazzy-* wheels from PyPI, see
-# tools/ros_dev_env.sh and docs/ros.md).  Treat the first run on GitHub as the
-# first real test of this file.
+# distribution (only the unofficial ros-jazzy-* and ros-kilted-* wheels from
+# PyPI, see tools/ros_dev_env.sh and docs/ros.md, which .ci/run tests on).
+# Treat the first run on GitHub as the first real test of this file.
 #
 # The interface package is nested in the repository (msg_defs/), where colcon's
 # default crawl does not look (it stops at the outer package), hence the
@@ -31,6 +31,8 @@ jobs:
           - ros_distro: humble
             os: ubuntu-22.04
           - ros_distro: jazzy
+            os: ubuntu-24.04
+          - ros_distro: kilted
             os: ubuntu-24.04
     steps:
       - uses: ros-tooling/setup-ros@v0.7

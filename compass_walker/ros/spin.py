@@ -15,11 +15,12 @@
 """
 The ``main()`` of the node executables: init, build the nodes, spin, clean exit.
 
-Exit codes: 0 after SIGINT/SIGTERM (rclpy's signal handlers shut the context
-down; the executor returns), 2 when the parameters are invalid (the reason is
-logged; nothing is published).
+Exit codes: 0 after SIGINT/SIGTERM (the signal ends the spin loops at their
+next turn; nothing is interrupted), 2 when the parameters are invalid (the
+reason is logged; nothing is published).
 """
 
+import signal
 import sys
 import threading
 
@@ -28,12 +29,60 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 
+from . import compat
+
 #: What a node constructor raises for bad parameters (WalkerConfig: ValueError).
 PARAMETER_ERRORS = (ValueError, InvalidParameterTypeException, InvalidParameterValueException)
+
+#: Longest wait of one spin turn (s): how soon a stop request is seen by an idle loop.
+TURN = 0.1
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class RejectedConfiguration(Exception):
     """The parameters of a node are invalid; the message says which and why."""
+
+
+class StopRequest:
+    """
+    A stop flag set by SIGINT/SIGTERM (or by a failing node thread); it raises nothing.
+
+    Python's default SIGINT handler raises KeyboardInterrupt at whatever bytecode
+    the main thread runs next.  Inside ``Subscription.take_message`` that is the
+    message class's ``__init__`` or a field setter, called by the C function that
+    converts the taken message: the conversion returns NULL, rclpy passes it on
+    unchecked, and pybind11 replaces the KeyboardInterrupt by ``RuntimeError:
+    Unable to convert call argument '0' to Python object``, so the process died
+    with a traceback instead of exiting 0 (issue 10 item 11).  Here the handler
+    only records the signal and the loops stop between callbacks.
+    """
+
+    def __init__(self):
+        self.reason = None
+        self._previous = {}
+
+    def __bool__(self):
+        return self.reason is not None
+
+    def request(self, reason):
+        """Request the stop (the first reason is kept)."""
+        if self.reason is None:
+            self.reason = reason
+
+    def _on_signal(self, signum, frame):
+        self.request(signal.Signals(signum).name)
+
+    def install(self):
+        """Handle SIGINT and SIGTERM with this flag (in the main thread)."""
+        for sig in STOP_SIGNALS:
+            self._previous[sig] = signal.signal(sig, self._on_signal)
+
+    def restore(self):
+        """Put the previous signal handlers back."""
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous.clear()
 
 
 def build(factory, name):
@@ -47,34 +96,28 @@ def build(factory, name):
 
 
 def spin_once(executor, timeout):
-    """
-    Spin once; a message rclpy cannot convert is logged and dropped, not fatal.
-
-    rclpy raises a RuntimeError from inside the executor ("Unable to convert
-    call argument ... to Python object", ros2/rclpy#848) when the conversion
-    of a received message to Python fails; seen once here under heavy load.
-    Any other exception propagates.
-    """
-    try:
-        executor.spin_once(timeout_sec=timeout)
-    except RuntimeError as exc:
-        if 'convert' not in str(exc):
-            raise
-        get_logger('compass_walker').error(f'dropped a message rclpy could not convert: {exc}')
+    """Spin ``executor`` once, waiting at most ``timeout`` seconds for work."""
+    executor.spin_once(timeout_sec=timeout)
 
 
 def spin_until_stopped(executor, stop):
     """Spin ``executor`` until rclpy shuts down or ``stop`` is set."""
     try:
-        while rclpy.ok() and not stop.is_set():
-            spin_once(executor, 0.5)
+        while rclpy.ok() and not stop:
+            spin_once(executor, TURN)
     except ExternalShutdownException:
         pass
 
 
+def init(args, stop):
+    """``rclpy.init`` with ``stop`` (a StopRequest) as the only SIGINT/SIGTERM handler."""
+    stop.install()
+    compat.init_without_signal_handlers(args if args is not None else sys.argv)
+
+
 def run(factories, args=None):
     """
-    Init rclpy, build ``factories`` ``[(name, callable)]``, spin them until shut down.
+    Init rclpy, build ``factories`` ``[(name, callable)]``, spin them until stopped.
 
     Each node has its own SingleThreadedExecutor on its own thread (the first
     on the main thread, where the signals arrive), so the three nodes of
@@ -84,7 +127,8 @@ def run(factories, args=None):
     process subscribed to their topics (cf. ros2/rclpy#1223).  An exception in
     a node's thread stops all of them and propagates.
     """
-    rclpy.init(args=args if args is not None else sys.argv)
+    stop = StopRequest()
+    init(args, stop)
     nodes = []
     try:
         for name, factory in factories:
@@ -92,14 +136,14 @@ def run(factories, args=None):
         executors = [SingleThreadedExecutor() for _ in nodes]
         for executor, node in zip(executors, nodes):
             executor.add_node(node)
-        stop, errors = threading.Event(), []
+        errors = []
 
         def worker(executor):
             try:
                 spin_until_stopped(executor, stop)
             except Exception as exc:  # noqa: BLE001  (the main thread re-raises it)
                 errors.append(exc)
-                stop.set()
+                stop.request('error')
 
         threads = [threading.Thread(target=worker, args=(executor,),
                                     name=f'{node.get_name()} executor')
@@ -113,7 +157,7 @@ def run(factories, args=None):
         try:
             spin_until_stopped(executors[0], stop)
         finally:
-            stop.set()
+            stop.request('done')
             for thread in threads:
                 thread.join()
             for executor in executors:
@@ -123,10 +167,9 @@ def run(factories, args=None):
     except RejectedConfiguration as exc:
         get_logger('compass_walker').error(str(exc))
         return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
     finally:
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+        stop.restore()
     return 0

@@ -18,7 +18,7 @@ Harness for tests against a real ROS 2 (the colcon install space of this repo).
 * Every test here is skipped when ``rclpy`` (or the colcon install space of
   compass_walker) is not available, unless ``COMPASS_REQUIRE_ROS=1``: then each
   of them fails with the reason.  Get the environment with
-  ``bash tools/ros_dev_env.sh && . .venv-ros/ros_env.sh`` (see docs/ros.md), or
+  ``bash tools/ros_dev_env.sh && . .venv-ros-jazzy/ros_env.sh`` (see docs/ros.md), or
   a sourced ROS 2 workspace (``colcon test`` does that).
 * The session gets its own ``ROS_DOMAIN_ID`` (locked in /tmp, so concurrent
   sessions on one machine do not see each other) and discovery is limited to
@@ -86,7 +86,8 @@ if ROS_ERROR is None and PREFIX is None:
     ROS_ERROR = ('rclpy imports, but the colcon install space of compass_walker is not on '
                  'AMENT_PREFIX_PATH (build it: bash tools/ros_dev_env.sh)')
 HINT = ('; source the ROS environment first: bash tools/ros_dev_env.sh && '
-        '. "${COMPASS_ROS_VENV:-.venv-ros}/ros_env.sh"')
+        '. "${COMPASS_ROS_VENV:-.venv-ros-jazzy}/ros_env.sh" '
+        '(--distro kilted: .venv-ros-kilted)')
 
 
 @pytest.fixture(scope='session', autouse=True)

@@ -78,6 +78,8 @@ def _die_with_parent():
     nodes publishing on a domain id the next session may take.
     """
     _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+
+
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
 if os.environ.get('ROS_DISTRO', '') == 'humble':
     os.environ.setdefault('ROS_LOCALHOST_ONLY', '1')

@@ -14,11 +14,16 @@
 
 """compass_walker_msgs over DDS between two processes, and the parameter client."""
 
+import signal
 import sys
+import time
 
 from ros_harness import HERE
 
 PEER = HERE / '_echo_peer.py'
+
+#: Peers stopped by SIGINT while flooded (before the fix about 1 in ... died with a traceback).
+STOP_TRIALS = 4
 
 
 def _start_peer(start_process, name='echo_peer'):
@@ -92,3 +97,42 @@ def test_parameter_client_sets_validated_parameter(start_process, ros_node, para
 
     ros_node.spin_until(publish_and_check, 20, 'the echo')
     assert received[0].contact_x == 0.02
+
+
+def test_peer_stopped_while_taking_messages_exits_cleanly(start_process, ros_node):
+    """
+    SIGINT while the peer is busy taking messages: exit 0, no traceback (issue 10 item 11).
+
+    With Python's default SIGINT handler the KeyboardInterrupt could be raised
+    inside the message conversion of ``take_message`` and came out as
+    ``RuntimeError: Unable to convert call argument '0' to Python object``.
+    """
+    from compass_walker_msgs.msg import WalkerState
+
+    pub = ros_node.node.create_publisher(WalkerState, 'probe_in', 10)
+    echoes = []
+    ros_node.node.create_subscription(WalkerState, 'probe_out', echoes.append, 10)
+    msg = WalkerState()
+    msg.state = [0.1, -0.2, 1.5, -0.5]
+
+    def flood():
+        for _ in range(20):
+            pub.publish(msg)
+        ros_node.spin_once(0.0)
+
+    for trial in range(STOP_TRIALS):
+        peer = _start_peer(start_process, f'flooded_peer_{trial}')
+        echoes.clear()
+
+        def busy():
+            flood()
+            return len(echoes) >= 50
+
+        ros_node.spin_until(busy, 30, f'50 echoes from flooded_peer_{trial}')
+        peer.proc.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 20
+        while peer.running() and time.monotonic() < deadline:
+            flood()
+        log = peer.log()
+        assert peer.stop() == 0, log
+        assert 'Traceback' not in log, log
