@@ -85,11 +85,16 @@ if os.environ.get('ROS_DISTRO', '') == 'humble':
     os.environ.setdefault('ROS_LOCALHOST_ONLY', '1')
 else:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-# Faster Fast DDS discovery (see the file); only where no profile is configured already.
+# Faster Fast DDS discovery (see the files); only where no profile is configured already.
+# Kilted's Fast DDS 3 reads FASTDDS_DEFAULT_PROFILES_FILE and snake_case writer times
+# (heartbeat_period); Humble's and Jazzy's Fast DDS 2 FASTRTPS_... and heartbeatPeriod.
 _PROFILE_SET = (os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
                 or os.environ.get('FASTDDS_DEFAULT_PROFILES_FILE'))
 if 'fastrtps' in os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') and not _PROFILE_SET:
-    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(HERE / 'fastdds_discovery.xml')
+    if os.environ.get('ROS_DISTRO', '') == 'kilted':
+        os.environ['FASTDDS_DEFAULT_PROFILES_FILE'] = str(HERE / 'fastdds3_discovery.xml')
+    else:
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(HERE / 'fastdds_discovery.xml')
 
 
 # ---------------------------------------------------------------------------
