@@ -9,7 +9,7 @@ import importlib
 import os
 import sys
 
-SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze", "urdf")
+SUBCOMMANDS = ("limit_cycle", "simulate", "sweep", "figures", "analyze", "urdf", "animate")
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
 

@@ -10,7 +10,7 @@ gives the message fields), all in the fixed frame ``odom`` (REP 105; they need n
 * ``virtual_gravity``: ARROWs from the CoM for ``f_g`` (Eq. 5), its ankle and hip parts ``f1``,
   ``f2`` (Eq. 6), the projection ``p_f_g`` on drg (Eq. 19) and the perpendicular part
   ``p_f_g_perp = f_g - p_f_g`` (Eq. 24), drawn ``1 / force_scale`` m per N (default
-  :data:`FORCE_SCALE` = 100 N per m). Where f_g is singular (theta1 = theta2, Eq. 7) the arrows
+  :data:`FORCE_SCALE` = 50 N per m). Where f_g is singular (theta1 = theta2, Eq. 7) the arrows
   that diverge there are DELETE markers, so a viewer drops the stale ones.
 """
 from __future__ import annotations
@@ -24,7 +24,7 @@ from ..virtual_gravity import virtual_gravity_sample
 from .joint_states import joint_state
 from .messages import WalkerState
 
-FORCE_SCALE = 100.0
+FORCE_SCALE = 50.0
 """Default arrow scale of the virtual-gravity markers: N per m of arrow (f_g of Fig. 10 is ~30 N)."""
 
 ARROW, SPHERE, LINE_STRIP = 0, 2, 4

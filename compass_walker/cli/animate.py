@@ -1,0 +1,72 @@
+"""``compass-walker animate``: render a run to a GIF or MP4 (the walker, its feet, the CoM path and f_g).
+
+The run is the configuration's walk from its initial state (by default the limit cycle's fixed
+point, as the simulator node starts), or the states and applied torques of a recorded bag.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..components.simulator import initial_state
+from ..components.visualizer import FORCE_SCALE
+from ..simulation import simulate
+from . import EXIT_OK
+from .common import add_walker_options, walker_config
+from .simulate import print_failure, require_rosbags
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("animate", help="render a run (config, limit cycle or bag) to a GIF or MP4")
+    add_walker_options(p)
+    p.add_argument("--bag", type=Path, metavar="DIR", help="animate this rosbag2 bag (its /walker/config "
+                   "unless --config is given) instead of simulating")
+    p.add_argument("--steps", type=int, default=3, help="steps to simulate (default 3)")
+    p.add_argument("--x0", type=float, nargs=4, metavar=("TH1", "TH2", "DTH1", "DTH2"),
+                   help="post-impact initial state (default: the config's initial_state, else its limit cycle)")
+    p.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
+    p.add_argument("--speed", type=float, default=1.0, help="playback speed x real time (default 1)")
+    p.add_argument("--force-scale", type=float, default=FORCE_SCALE,
+                   help=f"arrow scale of the virtual gravity, N per m (default {FORCE_SCALE:g})")
+    p.add_argument("--dpi", type=int, default=80, help="pixels per inch of the 6 x 3.6 in frames (default 80)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output file, .gif or .mp4")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..plots.animation import WalkerAnimation, at_frame_times, frames_from_bag, frames_from_run, progress_bar
+
+    if args.output.suffix.lower() not in (".gif", ".mp4"):
+        raise ValueError(f"--output must end in .gif or .mp4 (got {args.output.name!r})")
+    if not 10 <= args.dpi <= 400:
+        raise ValueError(f"--dpi must be in [10, 400] (got {args.dpi!r})")
+    if args.bag is not None:
+        require_rosbags("--bag")
+        from ..bags import load
+        from ..topics import config_from_yaml
+
+        data = load(args.bag)
+        if args.config is None and len(data.config):
+            cfg = config_from_yaml(data.config.data[-1])
+        else:
+            cfg = walker_config(args)
+        model = cfg.build()[0]
+        frames = frames_from_bag(data)
+    else:
+        if isinstance(args.steps, bool) or args.steps < 1:
+            raise ValueError(f"--steps must be an integer >= 1 (got {args.steps!r})")
+        cfg = walker_config(args)
+        model, law = cfg.build()
+        x0 = args.x0 or initial_state(cfg)
+        result = simulate(model, law, x0, args.steps, control_period=cfg.control_period,
+                          sample_dt=args.speed / args.fps)
+        if result.failure is not None:
+            print_failure(result.failure)
+        frames = frames_from_run(model, result.trajectory)
+    shown = at_frame_times(frames, args.fps, args.speed)
+    anim = WalkerAnimation(model, shown, force_scale=args.force_scale, dpi=args.dpi)
+    anim.save(args.output, args.fps, None if args.no_progress else progress_bar(sys.stderr))
+    print(f"# {len(shown)} frames, {shown[-1].state.t - shown[0].state.t:.2f} s of walking -> {args.output}")
+    return EXIT_OK
