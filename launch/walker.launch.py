@@ -13,48 +13,108 @@
 # limitations under the License.
 
 """
-Launch the compass walker simulator, controller and analyzer with one parameter file.
+Launch the compass walker suite: simulator, controller, analyzer, optionally RViz and a recorder.
 
     ros2 launch compass_walker walker.launch.py
     ros2 launch compass_walker walker.launch.py params_file:=/path/to/ctr_mu8.yaml
+    ros2 launch compass_walker walker.launch.py namespace:=w1 rviz:=true record:=true
 
-The parameter file (ROS format, ``/**: ros__parameters: ...``) is passed to all
-three nodes; the default is the package's ``config/uvpdw.yaml`` (Fig. 8).  The
-simulator waits for two ``/walker/state`` subscribers (controller and analyzer)
-before the first state, unless the file sets ``wait_for_subscribers``.
+Launch arguments (``name:=value``):
+
+* ``params_file``: ROS 2 parameter YAML (``/**: ros__parameters: ...``) for every node; default
+  the package's ``config/uvpdw.yaml`` (Fig. 8).
+* ``namespace``: push every node into this namespace (topics and services are relative), so
+  several suites run in one graph; their TF frames get the prefix ``<namespace>/``
+  (``w1/odom``, ``w1/base_link``, ...).
+* ``use_sim_time``: the nodes other than the simulator (which publishes ``/clock``) follow
+  simulation time; default true.
+* ``rviz``: also start robot_state_publisher with the walker's URDF (generated from
+  ``params_file`` by compass_walker.urdf) and rviz2 with the package's ``rviz/walker.rviz``.
+* ``record``: also start the ``recorder`` node (a rosbag2 bag of every topic).
+
+The simulator waits for the /walker/state subscribers started here (controller, analyzer and
+the recorder) before the first state, unless the file sets ``wait_for_subscribers``.
+:func:`suite_plan` describes the nodes without importing ``launch``, so it is testable where
+``launch`` is not installed.
 """
 
 import os
 
-from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument
-from launch.launch_description import LaunchDescription
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
-
 PACKAGE = 'compass_walker'
-NODES = ('simulator', 'controller', 'analyzer')
+CORE_NODES = ('simulator', 'controller', 'analyzer')
+ARGUMENTS = {
+    'params_file': ('', 'ROS 2 parameter YAML applied to every node (default: config/uvpdw.yaml)'),
+    'namespace': ('', 'namespace of the suite; its TF frames get the prefix <namespace>/'),
+    'use_sim_time': ('true', 'nodes other than the simulator follow /clock'),
+    'rviz': ('false', 'start robot_state_publisher and rviz2 with the walker'),
+    'record': ('false', 'start the recorder node (a rosbag2 bag of every topic)'),
+}
+
+
+def _flag(value, name):
+    text = str(value).strip().lower()
+    if text not in ('true', 'false'):
+        raise ValueError(f'launch argument {name} must be true or false (got {value!r})')
+    return text == 'true'
+
+
+def frame_prefix(namespace):
+    """Return the TF frame prefix of a suite in ``namespace``: '' or 'w1/'."""
+    ns = namespace.strip('/')
+    return f'{ns}/' if ns else ''
+
+
+def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='false',
+               record='false'):
+    """Return the nodes to start: dicts of launch_ros Node arguments."""
+    params_file = params_file or os.path.join(share, 'config', 'uvpdw.yaml')
+    sim_time, with_rviz, with_recorder = (
+        _flag(use_sim_time, 'use_sim_time'), _flag(rviz, 'rviz'), _flag(record, 'record'))
+    prefix, ns = frame_prefix(namespace), namespace.strip('/')
+    listeners = len(CORE_NODES) - 1 + with_recorder
+    nodes = []
+    for name in CORE_NODES + (('recorder',) if with_recorder else ()):
+        params = [{'wait_for_subscribers': listeners, 'frame_prefix': prefix}
+                  if name == 'simulator' else {'use_sim_time': sim_time}]
+        nodes.append({'package': PACKAGE, 'executable': name, 'name': name, 'namespace': ns,
+                      'parameters': params + [params_file], 'arguments': []})  # the file wins
+    if with_rviz:
+        from compass_walker.config import load_config
+        from compass_walker.urdf import robot_description
+
+        urdf = robot_description(load_config(params_file))
+        nodes.append({'package': 'robot_state_publisher', 'executable': 'robot_state_publisher',
+                      'name': 'robot_state_publisher', 'namespace': ns, 'arguments': [],
+                      'parameters': [{'robot_description': urdf, 'frame_prefix': prefix,
+                                      'use_sim_time': sim_time}]})
+        nodes.append({'package': 'rviz2', 'executable': 'rviz2', 'name': 'rviz2', 'namespace': ns,
+                      'parameters': [{'use_sim_time': sim_time}],
+                      'arguments': ['-d', os.path.join(share, 'rviz', 'walker.rviz'),
+                                    '-f', f'{prefix}odom']})
+    return nodes
+
+
+def _launch_nodes(context):
+    from ament_index_python.packages import get_package_share_directory
+    from launch_ros.actions import Node
+
+    values = {k: context.perform_substitution(_config(k)) for k in ARGUMENTS}
+    plan = suite_plan(get_package_share_directory(PACKAGE), **values)
+    return [Node(output='screen', emulate_tty=True, **node) for node in plan]
+
+
+def _config(name):
+    from launch.substitutions import LaunchConfiguration
+
+    return LaunchConfiguration(name)
 
 
 def generate_launch_description():
-    """Describe the three nodes sharing the ``params_file`` launch argument."""
-    default_params = os.path.join(
-        get_package_share_directory(PACKAGE), 'config', 'uvpdw.yaml')
-    params_file = LaunchConfiguration('params_file')
+    """Describe the suite: the launch arguments, then its nodes (an OpaqueFunction)."""
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
+    from launch.launch_description import LaunchDescription
 
-    actions = [
-        DeclareLaunchArgument(
-            'params_file', default_value=default_params,
-            description='ROS 2 parameter YAML applied to every node'),
-    ]
-    for name in NODES:
-        defaults = [{'wait_for_subscribers': len(NODES) - 1}] if name == 'simulator' else []
-        actions.append(Node(
-            package=PACKAGE,
-            executable=name,
-            name=name,
-            output='screen',
-            emulate_tty=True,
-            parameters=defaults + [params_file],  # later entries win: the file overrides
-        ))
+    actions = [DeclareLaunchArgument(name, default_value=default, description=doc)
+               for name, (default, doc) in ARGUMENTS.items()]
+    actions.append(OpaqueFunction(function=_launch_nodes))
     return LaunchDescription(actions)

@@ -30,9 +30,8 @@ def test_generate_launch_description():
     # Not `importorskip('launch')`: run from the repo root, the launch/ folder
     # itself imports as a namespace package when the real one is absent.
     pytest.importorskip('launch_ros', reason='launch_ros is not installed (no wheel here)')
-    from launch.actions import DeclareLaunchArgument
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
     from launch.launch_description import LaunchDescription
-    from launch_ros.actions import Node
 
     spec = importlib.util.spec_from_file_location('walker_launch', LAUNCH_FILE)
     module = importlib.util.module_from_spec(spec)
@@ -40,7 +39,7 @@ def test_generate_launch_description():
     description = module.generate_launch_description()
     assert isinstance(description, LaunchDescription)
     args = [e for e in description.entities if isinstance(e, DeclareLaunchArgument)]
-    assert [a.name for a in args] == ['params_file']
-    assert args[0].default_value is not None
-    nodes = [e for e in description.entities if isinstance(e, Node)]
-    assert len(nodes) == 3
+    assert [a.name for a in args] == ['params_file', 'namespace', 'use_sim_time', 'rviz', 'record']
+    assert all(a.default_value is not None for a in args)
+    # the nodes come from suite_plan (tested without launch in test/test_launch.py)
+    assert [type(e) for e in description.entities[len(args):]] == [OpaqueFunction]
