@@ -117,3 +117,24 @@ def test_cli_animates_a_config(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "compass_walker.cli", "animate", "-o", str(tmp_path / "x.avi")],
                          check=False, capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode == 2 and "--output must end in .gif or .mp4" in bad.stderr
+
+
+def test_frames_from_a_bag_are_its_states_and_applied_torques(tmp_path):
+    from compass_walker.bags import load, record_lockstep
+    from compass_walker.components.messages import AppliedTorque, WalkerState
+    from compass_walker.plots.animation import frames_from_bag
+    from compass_walker.topics import stamp_ns
+
+    config = WalkerConfig(control_period=0.01)
+    seen: list = []
+    record_lockstep(tmp_path / "bag", config, 1, observer=seen.append)
+    frames = frames_from_bag(load(tmp_path / "bag"))
+    states = list({m.t: m for m in seen if isinstance(m, WalkerState)}.values())
+    applied = {m.t: m.u for m in seen if isinstance(m, AppliedTorque)}
+    assert len(frames) >= len(states) > 10
+    by_t = {stamp_ns(f.state.t): f for f in frames}
+    for s in states:
+        f = by_t[stamp_ns(s.t)]
+        assert f.state.state == pytest.approx(s.state, abs=1e-15) and f.state.stance_leg == s.stance_leg
+        if s.t in applied:
+            assert f.u == applied[s.t]
