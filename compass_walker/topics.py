@@ -54,6 +54,22 @@ class Topic:
     doc: str
     latched: bool = False
 
+    @property
+    def ros_name(self) -> str:
+        """The name the nodes use: :func:`ros_name` of :attr:`name`."""
+        return ros_name(self.name)
+
+
+GLOBAL_NAMES = ("/clock", "/tf", "/tf_static")
+"""Topics that stay absolute in a namespace: the simulation clock and TF (REP 105, tf2)."""
+
+
+def ros_name(name: str) -> str:
+    """A topic's name for the nodes: relative (resolved in the node's namespace, so ``-r __ns:=/w1``
+    gives ``/w1/walker/state``), except the global :data:`GLOBAL_NAMES`. :attr:`Topic.name` is the
+    name in the default namespace, which the bags keep for every topic whatever the namespace."""
+    return name if name in GLOBAL_NAMES else name.lstrip("/")
+
 
 WALKER_CONFIG = Topic(
     "/walker/config", "std_msgs/msg/String", "config",
@@ -99,6 +115,17 @@ TOPICS: tuple[Topic, ...] = (
     CLOCK,
 )
 """Every topic of the suite, in the order the bag writer registers them."""
+
+ROBOT_DESCRIPTION = Topic(
+    "/robot_description", "std_msgs/msg/String", "",
+    "the walker's URDF (compass_walker.urdf), as robot_state_publisher publishes it", latched=True)
+MARKERS = Topic(
+    "/walker/markers", "visualization_msgs/msg/MarkerArray", "",
+    "legs, feet, hip, CoM, contact and virtual-gravity arrows in the fixed frame (components.visualizer)")
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "", "odom -> base_link, the floating hip (compass_walker.urdf)")
+
+VIEW_TOPICS: tuple[Topic, ...] = (ROBOT_DESCRIPTION, MARKERS, TF)
+"""Observation outputs for RViz: derived from the config and the states, so not recorded (``key`` '')."""
 
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""

@@ -143,7 +143,9 @@ ROSDEP_KEYS = {
     "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest", "sympy": "python3-sympy",
     "catkin_pkg": "python3-catkin-pkg-modules", "urdf_parser_py": "urdfdom_py",
 }
-OPTIONAL = {"pydrake"}  # the Drake cross-check test skips without it; Drake has no rosdep key
+# optional, with no rosdep key: Drake (its cross-check test skips without it), imageio-ffmpeg (MP4
+# animations fall back to a system ffmpeg, rosdep key ffmpeg)
+OPTIONAL = {"pydrake", "imageio_ffmpeg"}
 LOCAL = {"compass_walker", "ros_harness", "walker_suite", "ament_scope", "drake_compass", "_echo_peer"}
 
 
@@ -168,9 +170,9 @@ def test_package_xml_declares_every_import():
     test_deps = {e.text for e in root.iter("test_depend")} | exec_deps
     runtime = _imports([*(ROOT / PACKAGE).rglob("*.py"), *(ROOT / "launch").glob("*.py")])
     tests = _imports((ROOT / "test").rglob("*.py"))
-    assert {ROSDEP_KEYS.get(n, n) for n in runtime} - exec_deps == set()
+    assert {ROSDEP_KEYS.get(n, n) for n in runtime - OPTIONAL} - exec_deps == set()
     assert {ROSDEP_KEYS.get(n, n) for n in tests - OPTIONAL} - test_deps == set()
-    from compass_walker.topics import TOPICS
+    from compass_walker.topics import TOPICS, VIEW_TOPICS
 
-    msg_packages = {t.msgtype.split("/")[0] for t in TOPICS}
+    msg_packages = {t.msgtype.split("/")[0] for t in TOPICS + VIEW_TOPICS}
     assert msg_packages - exec_deps == set()

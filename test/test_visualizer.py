@@ -15,6 +15,7 @@ from compass_walker.components.visualizer import (
     FORCE_SCALE,
     SPHERE,
     marker_array_fields,
+    tf_fields,
     walker_markers,
 )
 from compass_walker.config import WalkerConfig
@@ -111,3 +112,22 @@ def test_message_fields_and_bad_input():
         walker_markers(model, state, u, frame_id="")
     with pytest.raises(ValueError, match="force_scale must be"):
         walker_markers(model, state, u, force_scale=0.0)
+
+
+def test_tf_is_the_hip_and_names_prefixed_frames():
+    model, state, _, markers = _scene("passive-slope")
+    tf = tf_fields(model, state, {"sec": 2, "nanosec": 0}, "w1/")
+    (t,) = tf["transforms"]
+    assert (t["header"]["frame_id"], t["child_frame_id"]) == ("w1/odom", "w1/base_link")
+    tr, q = t["transform"]["translation"], t["transform"]["rotation"]
+    assert (tr["x"], tr["y"], tr["z"]) == pytest.approx(markers["hip", 0].position)
+    assert (q["x"], q["z"]) == (0.0, 0.0) and 2 * math.atan2(q["y"], q["w"]) == pytest.approx(model.slope)
+
+
+def test_ros_names_are_relative_except_clock_and_tf():
+    from compass_walker.topics import CLOCK, TF, TOPICS, VIEW_TOPICS, WALKER_STATE
+
+    assert WALKER_STATE.ros_name == "walker/state" and CLOCK.ros_name == "/clock" and TF.ros_name == "/tf"
+    for topic in TOPICS + VIEW_TOPICS:
+        assert topic.name.startswith("/") and topic.ros_name.lstrip("/") == topic.name[1:]
+        assert topic.ros_name.startswith("/") == (topic in (CLOCK, TF))

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 from ..models import CompassModel
-from ..urdf import COLORS, FIXED_FRAME, foot_arc, ground_to_fixed, hip_position
+from ..urdf import BASE_FRAME, COLORS, FIXED_FRAME, base_transform, foot_arc, ground_to_fixed, hip_position
 from ..virtual_gravity import virtual_gravity_sample
 from .joint_states import joint_state
 from .messages import WalkerState
@@ -73,10 +73,15 @@ class WalkerPose:
     feet: tuple[tuple[tuple[float, float], ...], tuple[tuple[float, float], ...]]
 
 
+def step_origin(model: CompassModel, state: WalkerState) -> float:
+    """World X of the state's step frame (whose contact point is at R theta1, Eq. 37)."""
+    return state.contact_x - model.R_dyn * float(state.state[0])
+
+
 def walker_pose(model: CompassModel, state: WalkerState) -> WalkerPose:
     """The parts of the walker at ``state`` (world frame of docs/conventions.md) in ``odom``."""
     l = model.params.l
-    x_origin = state.contact_x - model.R_dyn * float(state.state[0])
+    x_origin = step_origin(model, state)
     hx, hz = hip_position(model, state.state, x_origin)
     angles = joint_state(state.state, state.stance_leg, (0.0, 0.0))[0]  # physical leg order
     arc = foot_arc(model)
@@ -156,3 +161,14 @@ def marker_array_fields(t_stamp: dict, markers: list[Marker]) -> dict:
         "color": dict(zip("rgba", (float(c) for c in m.color))),
         "points": [vec(p) for p in m.points],
     } for m in markers]}
+
+
+def tf_fields(model: CompassModel, state: WalkerState, t_stamp: dict, prefix: str = "") -> dict:
+    """``tf2_msgs/TFMessage`` fields of ``odom -> base_link`` (the floating hip,
+    :func:`compass_walker.urdf.base_transform`) at ``state``, frames prefixed ``prefix`` ('w1/')."""
+    (x, y, z), (qx, qy, qz, qw) = base_transform(model, state.state, step_origin(model, state))
+    return {"transforms": [{
+        "header": {"stamp": dict(t_stamp), "frame_id": prefix + FIXED_FRAME},
+        "child_frame_id": prefix + BASE_FRAME,
+        "transform": {"translation": {"x": x, "y": y, "z": z}, "rotation": {"x": qx, "y": qy, "z": qz, "w": qw}},
+    }]}
