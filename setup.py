@@ -25,7 +25,7 @@ One setup.py serves every install route:
   tool (``setup.py install --root R --prefix P``, no colcon): setup.cfg's
   ``[install] install_scripts`` (the ros2/examples ament_python convention)
   puts ``compass-walker`` and the node executables (simulator, controller,
-  analyzer, walker, recorder) in ``<prefix>/lib/compass_walker/``, where
+  analyzer, walker, recorder, visualizer) in ``<prefix>/lib/compass_walker/``, where
   ``ros2 run`` looks.
 * ``setup.py develop`` -- colcon ``--symlink-install`` (environment variable
   ``COLCON`` set by colcon-core): setup.cfg's ``[develop] script_dir``, the
@@ -61,6 +61,7 @@ ROS_EXECUTABLES = [
     'analyzer = compass_walker.ros.analyzer_node:main',
     'walker = compass_walker.ros.walker:main',
     'recorder = compass_walker.ros.recorder_node:main',
+    'visualizer = compass_walker.ros.visualizer_node:main',
 ]
 
 # Commands of a PEP 517/660 build (pip): never the ROS layout, even when pip

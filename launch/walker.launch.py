@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Launch the compass walker suite: simulator, controller, analyzer, optionally RViz and a recorder.
+Launch the compass walker suite: simulator, controller, analyzer, visualizer, RViz, a recorder.
 
     ros2 launch compass_walker walker.launch.py
     ros2 launch compass_walker walker.launch.py params_file:=/path/to/ctr_mu8.yaml
@@ -30,10 +30,12 @@ Launch arguments (``name:=value``):
   simulation time; default true.
 * ``rviz``: also start robot_state_publisher with the walker's URDF (generated from
   ``params_file`` by compass_walker.urdf) and rviz2 with the package's ``rviz/walker.rviz``.
+  The ``visualizer`` node (robot_description, TF odom -> base_link, markers) always runs.
 * ``record``: also start the ``recorder`` node (a rosbag2 bag of every topic).
 
-The simulator waits for the /walker/state subscribers started here (controller, analyzer and
-the recorder) before the first state, unless the file sets ``wait_for_subscribers``.
+The simulator waits for the /walker/state subscribers that must see every state (controller,
+analyzer and the recorder; not the visualizer) before the first state, unless the file sets
+``wait_for_subscribers``.
 :func:`suite_plan` describes the nodes without importing ``launch``, so it is testable where
 ``launch`` is not installed.
 """
@@ -73,9 +75,10 @@ def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='f
     prefix, ns = frame_prefix(namespace), namespace.strip('/')
     listeners = len(CORE_NODES) - 1 + with_recorder
     nodes = []
-    for name in CORE_NODES + (('recorder',) if with_recorder else ()):
-        params = [{'wait_for_subscribers': listeners, 'frame_prefix': prefix}
-                  if name == 'simulator' else {'use_sim_time': sim_time}]
+    for name in CORE_NODES + ('visualizer',) + (('recorder',) if with_recorder else ()):
+        params = [{'wait_for_subscribers': listeners} if name == 'simulator'
+                  else {'use_sim_time': sim_time, 'frame_prefix': prefix} if name == 'visualizer'
+                  else {'use_sim_time': sim_time}]
         nodes.append({'package': PACKAGE, 'executable': name, 'name': name, 'namespace': ns,
                       'parameters': params + [params_file], 'arguments': []})  # the file wins
     if with_rviz:

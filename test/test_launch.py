@@ -40,21 +40,24 @@ def test_arguments(launch):
 
 def test_default_suite(launch):
     plan = _by_name(launch.suite_plan(str(ROOT)))
-    assert list(plan) == ["simulator", "controller", "analyzer"]
+    assert list(plan) == ["simulator", "controller", "analyzer", "visualizer"]
     default = str(ROOT / "config" / "uvpdw.yaml")
     for node in plan.values():
         assert node["package"] == "compass_walker" and node["namespace"] == ""
         assert node["parameters"][-1] == default  # the file overrides the launch defaults
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2, "frame_prefix": ""}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2}
+    assert plan["visualizer"]["parameters"][0] == {"use_sim_time": True, "frame_prefix": ""}
     assert plan["controller"]["parameters"][0] == {"use_sim_time": True}
 
 
 def test_namespace_record_and_rviz(launch):
     params = str(ROOT / "config" / "ctr_mu8.yaml")
     plan = _by_name(launch.suite_plan(str(ROOT), params, "/w1", "false", "true", "true"))
-    assert list(plan) == ["simulator", "controller", "analyzer", "recorder", "robot_state_publisher", "rviz2"]
+    assert list(plan) == ["simulator", "controller", "analyzer", "visualizer", "recorder", "robot_state_publisher",
+                          "rviz2"]
     assert {n["namespace"] for n in plan.values()} == {"w1"}
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3, "frame_prefix": "w1/"}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3}
+    assert plan["visualizer"]["parameters"][0] == {"use_sim_time": False, "frame_prefix": "w1/"}
     assert plan["recorder"]["parameters"] == [{"use_sim_time": False}, params]
     rsp = plan["robot_state_publisher"]["parameters"][0]
     assert rsp["robot_description"] == robot_description(load_config(Path(params)))

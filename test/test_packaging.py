@@ -25,7 +25,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "compass_walker"
-NODES = ("simulator", "controller", "analyzer", "walker", "recorder")
+NODES = ("simulator", "controller", "analyzer", "walker", "recorder", "visualizer")
 CLI = "compass-walker"
 SOURCES = ("compass_walker", "msg_defs", "config", "launch", "rviz", "resource", "setup.py", "setup.cfg",
            "package.xml", "README.md")

@@ -38,7 +38,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 
 #: Node executables that setup.py installs into lib/compass_walker under colcon.
-NODE_EXECUTABLES = ('simulator', 'controller', 'analyzer', 'walker', 'recorder')
+NODE_EXECUTABLES = ('simulator', 'controller', 'analyzer', 'walker', 'recorder', 'visualizer')
 
 
 # ---------------------------------------------------------------------------

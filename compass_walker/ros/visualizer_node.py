@@ -1,0 +1,121 @@
+# Copyright 2026 compass_walker maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ``visualizer`` node: what RViz shows, from the simulator's states.
+
+Publishes, in the node's namespace (topic names of compass_walker.topics):
+
+* ``robot_description`` (std_msgs/String, latched: reliable, transient local, depth 1): the URDF
+  of the configured walker (compass_walker.urdf), once at start, as robot_state_publisher does;
+* ``/tf``: ``odom -> base_link`` (the floating hip) for every shown state, when ``tf2_msgs``
+  can be imported (else it says so once and publishes no TF);
+* ``walker/markers`` (visualization_msgs/MarkerArray): legs, feet, hip, CoM, contact point and
+  the virtual-gravity arrows (compass_walker.components.visualizer) in the fixed frame.
+
+It shows every ``publish_every``-th ``walker/state`` (with the ``walker/applied_torque`` held from
+it): observation runs in its own process at its own rate and never slows the simulator's
+lockstep loop.  ``frame_prefix`` (e.g. ``w1/``) prefixes every frame name, ``force_scale`` is
+the arrow scale (N per m).
+"""
+
+from compass_walker.components.messages import AppliedTorque
+from compass_walker.components.visualizer import FORCE_SCALE, marker_array_fields, tf_fields
+from compass_walker.components.visualizer import walker_markers
+from compass_walker.topics import APPLIED_TORQUE, MARKERS, ROBOT_DESCRIPTION, TF, time_fields
+from compass_walker.topics import WALKER_STATE
+from compass_walker.urdf import FIXED_FRAME, robot_description
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+
+from . import params, spin
+from .convert import command_from_msg, fill, LATCHED_QOS, message_class, state_from_msg
+from .convert import stamp_to_ns, STREAM_QOS
+
+OWN_PARAMETERS = {
+    'publish_every': (10, ParameterDescriptor(
+        description='show every n-th walker state (markers and TF); 1 = every control tick',
+        read_only=True, integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])),
+    'force_scale': (FORCE_SCALE, ParameterDescriptor(
+        description='virtual-gravity arrows: N per m of arrow', read_only=True,
+        floating_point_range=[FloatingPointRange(from_value=0.01, to_value=1e6, step=0.0)])),
+    'frame_prefix': ('', ParameterDescriptor(
+        description="prefix of every frame name, e.g. 'w1/' for a suite in namespace w1",
+        read_only=True)),
+}
+
+
+class VisualizerNode(Node):
+    """Publishes the robot description, TF and markers of the walker's states."""
+
+    def __init__(self, **kwargs):
+        super().__init__('visualizer', **kwargs)
+        params.declare(self, params.CONFIG_NAMES)
+        for name, (default, desc) in OWN_PARAMETERS.items():
+            self.declare_parameter(name, default, desc)
+        self.config = params.walker_config(self, params.CONFIG_NAMES)
+        self.model = self.config.build()[0]
+        self.every = self.get_parameter('publish_every').value
+        self.force_scale = self.get_parameter('force_scale').value
+        self.prefix = self.get_parameter('frame_prefix').value
+        description = self.create_publisher(
+            message_class(ROBOT_DESCRIPTION.msgtype), ROBOT_DESCRIPTION.ros_name, LATCHED_QOS)
+        msg = description.msg_type()
+        msg.data = robot_description(self.config)
+        description.publish(msg)
+        self.markers = self.create_publisher(
+            message_class(MARKERS.msgtype), MARKERS.ros_name, STREAM_QOS)
+        try:
+            self.tf = self.create_publisher(message_class(TF.msgtype), TF.ros_name, STREAM_QOS)
+        except ImportError:
+            self.tf = None
+            self.get_logger().warning('tf2_msgs cannot be imported: no TF is published')
+        self.create_subscription(message_class(WALKER_STATE.msgtype), WALKER_STATE.ros_name,
+                                 self._on_state, STREAM_QOS)
+        self.create_subscription(message_class(APPLIED_TORQUE.msgtype), APPLIED_TORQUE.ros_name,
+                                 self._on_applied, STREAM_QOS)
+        self.count, self.pending = 0, {}
+        self.get_logger().info(
+            f'showing every {self.every}th state of the {self.config.model} walker in '
+            f'{self.prefix}{FIXED_FRAME}; arrows {self.force_scale:g} N per m')
+
+    def _on_state(self, msg):
+        self.count += 1
+        if (self.count - 1) % self.every:
+            return
+        state = state_from_msg(msg)
+        t_ns = stamp_to_ns(msg.header.stamp)
+        if self.tf is not None:
+            out = self.tf.msg_type()
+            fill(out, tf_fields(self.model, state, time_fields(state.t), self.prefix))
+            self.tf.publish(out)
+        self.pending[t_ns] = state
+        while len(self.pending) > 100:  # the walker stopped: no torque held from these
+            self.pending.pop(next(iter(self.pending)))
+
+    def _on_applied(self, msg):
+        state = self.pending.pop(stamp_to_ns(msg.header.stamp), None)
+        if state is None:
+            return
+        u = command_from_msg(msg, AppliedTorque).u
+        markers = walker_markers(self.model, state, u, frame_id=self.prefix + FIXED_FRAME,
+                                 force_scale=self.force_scale)
+        out = self.markers.msg_type()
+        fill(out, marker_array_fields(time_fields(state.t), markers))
+        self.markers.publish(out)
+
+
+def main(args=None):
+    """Run the visualizer node until SIGINT."""
+    return spin.run([('visualizer', VisualizerNode)], args)
