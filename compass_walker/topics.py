@@ -35,6 +35,7 @@ from .components.messages import (
     WalkerState,
 )
 from .config import WalkerConfig, config_from_mapping
+from .urdf import BASE_FRAME, FIXED_FRAME
 
 NS_PER_S = 1_000_000_000
 
@@ -165,16 +166,20 @@ def _plain(value: Any) -> Any:
     return [_plain(v) for v in value]
 
 
-def _stamped(t: float, body: Any) -> Fields:
-    """``header`` (stamp ``t``, empty frame_id) plus the fields of the dataclass ``body`` except ``t``."""
-    out: Fields = {"header": {"stamp": time_fields(t), "frame_id": ""}}
+def _header(t: float, frame_id: str) -> Fields:
+    return {"stamp": time_fields(t), "frame_id": frame_id}
+
+
+def _stamped(t: float, body: Any, frame_id: str) -> Fields:
+    """``header`` (stamp ``t``, ``frame_id``) plus the fields of the dataclass ``body`` except ``t``."""
+    out: Fields = {"header": _header(t, frame_id)}
     out.update({f.name: _plain(getattr(body, f.name)) for f in fields(body) if f.name != "t"})
     return out
 
 
-def _torque_command(t: float, u: list[float]) -> Fields:
+def _torque_command(t: float, u: list[float], frame_id: str) -> Fields:
     """``TorqueCommand`` fields: stamp ``t``, ``torque`` u."""
-    return {"header": {"stamp": time_fields(t), "frame_id": ""}, "torque": u}
+    return {"header": _header(t, frame_id), "torque": u}
 
 
 _TOPIC_OF: dict[type, Topic] = {
@@ -186,28 +191,33 @@ _TOPIC_OF: dict[type, Topic] = {
 }
 
 
-def to_fields(msg: Any) -> list[tuple[str, Fields]]:
+def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
     """The ``(topic, fields)`` a component message is published as, in publishing order.
+
+    ``header.frame_id``: the fixed frame ``odom`` for the world-frame quantities (states, impacts,
+    virtual gravity, metrics, failures), ``base_link`` for the joint states and torques, each
+    after ``frame_prefix`` (``'w1/'`` for a suite in namespace w1; bags keep the plain names).
 
     A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
     ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
     :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``); an
     :class:`AppliedTorque` yields ``/walker/applied_torque`` (``TorqueCommand``).
     """
+    world, joints = frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME
     if isinstance(msg, Command):
         u = _plain(msg.u)
         layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
         return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
-                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u))]
+                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u, joints))]
     if isinstance(msg, AppliedTorque):
-        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u)))]
+        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
     if isinstance(msg, VirtualGravity):
-        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
+        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample, world))]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
         raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
                         f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, AppliedTorque, VirtualGravity))}")
-    out = [(topic.name, _stamped(msg.t, msg))]
+    out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
     return out

@@ -131,3 +131,20 @@ def test_ros_names_are_relative_except_clock_and_tf():
     for topic in TOPICS + VIEW_TOPICS:
         assert topic.name.startswith("/") and topic.ros_name.lstrip("/") == topic.name[1:]
         assert topic.ros_name.startswith("/") == (topic in (CLOCK, TF))
+
+
+def test_every_stamped_message_names_its_frame():
+    from compass_walker.components.runner import run_lockstep
+    from compass_walker.topics import to_fields
+
+    published = []
+    run_lockstep(WalkerConfig(control_period=0.01), 1, sink=lambda m: published.extend(to_fields(m, "w1/")))
+    frames = {}
+    for topic, fields in published:
+        if "header" in fields:
+            frames.setdefault(topic, set()).add(fields["header"]["frame_id"])
+    assert frames.pop("/joint_states") == frames.pop("/controller/torque") == {"w1/base_link"}
+    assert frames.pop("/walker/applied_torque") == {"w1/base_link"}
+    assert set(frames) >= {"/walker/state", "/walker/heel_strike", "/analyzer/virtual_gravity",
+                           "/analyzer/gait_metrics"}
+    assert all(f == {"w1/odom"} for f in frames.values()), frames
