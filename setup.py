@@ -113,14 +113,22 @@ DATA_PACKAGES = {k: v for k, v in DATA_PACKAGES.items() if os.path.isdir(v[0])}
 packages = find_packages(include=[package_name, package_name + '.*'])
 packages += sorted(DATA_PACKAGES)
 
+# Every command the README shows works after a plain `pip install .`: the figures
+# (matplotlib) and the bags (rosbags, pure Python) are part of the tool, not extras.
+install_requires = [
+    'numpy>=1.21',
+    'scipy>=1.8',
+    'PyYAML',
+    'matplotlib',
+    'rosbags>=0.10.11',
+]
 extras = {
-    'bags': ['rosbags>=0.10.11'],
-    'plots': ['matplotlib'],
+    'dask': ['dask[distributed]'],  # --scheduler: basin, stability-map, sweep on a Dask cluster
 }
-# sympy derives the equations of motion independently in test_models.py
-test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots']
+# sympy derives the equations of motion independently in test_models.py;
+# hypothesis explores the parameter and input space (test_schema.py, test_cli_inputs.py)
+test_requires = ['pytest', 'sympy', 'hypothesis'] + extras['dask']
 extras['test'] = test_requires
-extras['all'] = sorted({req for reqs in extras.values() for req in reqs})
 
 setup(
     name=package_name,
@@ -147,11 +155,7 @@ setup(
         ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
         ('share/' + package_name + '/rviz', sorted(glob.glob('rviz/*.rviz'))),
     ],
-    install_requires=[
-        'numpy>=1.21',
-        'scipy>=1.8',
-        'PyYAML',
-    ],
+    install_requires=install_requires,
     extras_require=extras,
     tests_require=test_requires,
     zip_safe=False,

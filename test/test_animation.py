@@ -25,11 +25,12 @@ from compass_walker.urdf import COLORS
 
 ROOT = Path(__file__).resolve().parents[1]
 FPS = 20.0
+UVPDW = WalkerConfig().with_changes(model="semicircular", law="uvpdw", R=0.5, phi=0.01)  # Fig. 8
 
 
 @pytest.fixture(scope="module")
 def run():
-    model, law = WalkerConfig().build()  # Fig. 8: UVPDW, semicircular feet
+    model, law = UVPDW.build()
     result = simulate(model, law, find_limit_cycle(model, law).fixed_point, 1, sample_dt=1 / FPS)
     frames = at_frame_times(frames_from_run(model, result.trajectory), FPS)
     return model, [frames[i] for i in (2, 5, 8)]  # three frames of the first step
@@ -125,7 +126,7 @@ def test_frames_from_a_bag_are_its_states_and_applied_torques(tmp_path):
     from compass_walker.plots.animation import frames_from_bag
     from compass_walker.topics import stamp_ns
 
-    config = WalkerConfig(control_period=0.01)
+    config = UVPDW.with_changes(control_period=0.01)
     seen: list = []
     record_lockstep(tmp_path / "bag", config, 1, observer=seen.append)
     frames = frames_from_bag(load(tmp_path / "bag"))

@@ -14,7 +14,7 @@ from compass_walker.urdf import robot_description
 
 
 def test_names_are_the_urdfs_moving_joints_in_leg_order():
-    root = ET.fromstring(robot_description(WalkerConfig()))
+    root = ET.fromstring(robot_description(WalkerConfig().with_changes(model="semicircular", law="uvpdw", R=0.5)))
     moving = [j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"]
     assert list(JOINT_NAMES) == moving == ["leg0_joint", "leg1_joint"]
 
@@ -40,7 +40,7 @@ def test_bad_input_is_named():
 
 
 def test_positions_are_continuous_through_heel_strikes_and_the_work_is_the_energy_restored():
-    model, law = WalkerConfig(law="ctr", model="flat", R=0.0, phi=0.02, mu=8.0).build()
+    model, law = WalkerConfig().with_changes(law="ctr", model="flat", R=0.0, phi=0.02, mu=8.0).build()
     x0 = find_limit_cycle(model, law).fixed_point
     result = simulate(model, law, x0, 3, sample_dt=1e-3)
     tr = result.trajectory

@@ -21,10 +21,12 @@ from compass_walker.components.visualizer import (
 from compass_walker.config import WalkerConfig
 from compass_walker.virtual_gravity import virtual_gravity_sample
 
+UVPDW = WalkerConfig().with_changes(model="semicircular", law="uvpdw", R=0.5, phi=0.01)  # Fig. 8
 CONFIGS = {
-    "uvpdw": WalkerConfig(),
-    "ctr-flat": WalkerConfig(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
-    "passive-slope": WalkerConfig(law="passive", R=0.3, slope=0.03, initial_state=(-0.2, 0.2, 1.0, 0.4)),
+    "uvpdw": UVPDW,
+    "ctr-flat": WalkerConfig().with_changes(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
+    "passive-slope": UVPDW.with_changes(law="passive", R=0.3, slope=0.03,
+                                                initial_state=(-0.2, 0.2, 1.0, 0.4)),
 }
 
 
@@ -138,7 +140,7 @@ def test_every_stamped_message_names_its_frame():
     from compass_walker.topics import to_fields
 
     published = []
-    run_lockstep(WalkerConfig(control_period=0.01), 1, sink=lambda m: published.extend(to_fields(m, "w1/")))
+    run_lockstep(UVPDW.with_changes(control_period=0.01), 1, sink=lambda m: published.extend(to_fields(m, "w1/")))
     frames = {}
     for topic, fields in published:
         if "header" in fields:

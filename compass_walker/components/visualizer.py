@@ -74,8 +74,9 @@ class WalkerPose:
 
 
 def step_origin(model: CompassModel, state: WalkerState) -> float:
-    """World X of the state's step frame (whose contact point is at R theta1, Eq. 37)."""
-    return state.contact_x - model.R_dyn * float(state.state[0])
+    """World X of the state's step frame (whose contact point is at the rolling travel s(theta1),
+    R theta1 for a semicircle, Eq. 37)."""
+    return state.contact_x - float(model.dyn_foot.travel(float(state.state[0])))
 
 
 def walker_pose(model: CompassModel, state: WalkerState) -> WalkerPose:
