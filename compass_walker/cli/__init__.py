@@ -23,6 +23,7 @@ SUBCOMMANDS = (
     "stability_map",
     "urdf",
     "optimize_foot",
+    "animate",
 )
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_GAIT = 0, 2, 3
 
