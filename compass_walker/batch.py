@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import chebyshev
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from . import dop853_tableau as _dop
 from .controllers import (
     ConstantTorqueRatio,
     Controller,
@@ -38,8 +38,14 @@ ArrayLaw = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple]
 """(theta1, theta2, dtheta1, dtheta2) arrays -> (u1, u2, singular mask)."""
 
 _NS = _dop.N_STAGES
-_A = [np.asarray(_dop.A[i, :i], dtype=float) for i in range(_NS)]
-_B, _E3, _E5 = (np.asarray(v, dtype=float)[:_NS] for v in (_dop.B, _dop.E3, _dop.E5))
+
+
+def _row(coefficients: dict[int, float], n: int) -> np.ndarray:
+    return np.array([coefficients.get(j, 0.0) for j in range(n)])
+
+
+_A = [_row(_dop.A[i], i) for i in range(_NS)]
+_B, _E3, _E5 = (_row(c, _NS) for c in (_dop.B, _dop.E3, _dop.ER))
 
 
 # ---- control laws and dynamics on arrays -----------------------------------------------------
@@ -108,12 +114,13 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
             dH = d1 - d2
             return np.zeros_like(t1), k * xg_dot(t1, t2, d1, d2) / dH, np.abs(dH) < tol
         return uvpdw
-    if isinstance(controller, VirtualAnkle):  # Eq. 34
-        inner, kR = array_law(controller.hip_law, model), p.M * p.R * p.g
+    if isinstance(controller, VirtualAnkle):  # Eq. 34; -M g h'(theta1) for a general convex foot
+        inner, k, R, support = array_law(controller.hip_law, model), p.M * p.g, model.foot.radius, model.foot.support_sc
 
         def ankle(t1, t2, d1, d2):
             u1, u2, bad = inner(t1, t2, d1, d2)
-            return u1 - kR * np.sin(t1), u2, bad
+            s = np.sin(t1)
+            return u1 - (k * R * s if R is not None else k * support(t1, s, np.cos(t1))[1]), u2, bad
         return ankle
     if isinstance(controller, Saturated):
         inner = array_law(controller.law, model)
@@ -293,6 +300,7 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
     t = np.zeros(n)
     t_step = np.zeros(n)
     err_prev = np.ones(n)
+    effort = np.zeros(n, dtype=int)  # integrator steps in the current walking step
     walked = np.zeros(n, dtype=int)
     out = BatchWalk(x_plus=np.full((steps, n, 4), np.nan), period=np.full((steps, n), np.nan),
                     steps_walked=walked, failure=np.full(n, "", dtype=object), failure_time=np.full(n, np.nan),
@@ -315,22 +323,32 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
         while active.any():
             L = np.flatnonzero(active & ~parked)
             if L.size:
-                ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail)
+                L, ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol,
+                                                    hip_guard, fail)
                 E = L[ev]
                 park_y[:, E], park_a[:, E], park_h[E], park_y1[:, E] = yL[:, ev], aL[:, ev], hh[ev], y_new[:, ev]
                 parked[E] = True
             P = np.flatnonzero(parked)
             if P.size and (P.size == L.size or P.size >= 0.25 * np.count_nonzero(active)):
                 parked[P] = False
+                effort[P] = 0
                 _heel_strikes(f, impact, P, park_y[:, P], park_a[:, P], park_h[P], park_y1[:, P], t, t_step, y, a,
                               walked, out, fail, steps, stop, active)
     return out
 
 
-def _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail):
-    """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the event mask and
-    the step's start and end states, so the heel strikes can be located later in bulk."""
+def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_guard, fail):
+    """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the lanes that
+    attempted it, the event mask and the step's start and end states, so that the heel strikes can
+    be located later in bulk."""
+    effort[L] += 1
+    over = effort[L] > tol.max_integrator_steps
+    if over.any():
+        fail(L[over], FailureKind.EFFORT_LIMIT, t[L[over]], y[:, L[over]])
+        L = L[~over]
     yL, aL, hh = y[:, L], a[:, L], h[L]
+    if not L.size:
+        return L, np.zeros(0, dtype=bool), yL, aL, hh, yL
     y_new, a_new, err, sing = _dop853(f, yL, aL, hh, rtol, atol)
     if sing.any():
         fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing])
@@ -369,7 +387,7 @@ def _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fai
     late = A[t[A] - t_step[A] > tol.max_step_time]
     if late.size:
         fail(late, FailureKind.NO_HEEL_STRIKE, t[late], y[:, late])
-    return ev, yL, aL, hh, y_new
+    return L, ev, yL, aL, hh, y_new
 
 
 def _hip_guard(model: CompassModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:

@@ -14,6 +14,8 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from .pools import process_pool
+
 PIP_DASK = "pip install 'compass_walker[dask]'"
 SCHEDULER_HELP = ("run on an existing dask.distributed cluster at this scheduler address "
                   "(e.g. tcp://127.0.0.1:8786; needs " + PIP_DASK + "); default: local processes")
@@ -55,7 +57,7 @@ def _client(address: str, timeout: float) -> Any:
 @contextmanager
 def executor(scheduler: str | None = None, jobs: int = 1, timeout: float = 30.0) -> Iterator[cf.Executor]:
     """An executor for independent tasks: the Dask cluster at ``scheduler``, else ``jobs`` local
-    processes (1 = this process)."""
+    processes (1 = this process; the workers end with this process, :mod:`compass_walker.pools`)."""
     if check_scheduler(scheduler) is not None:
         client = _client(scheduler, timeout)
         try:
@@ -65,7 +67,7 @@ def executor(scheduler: str | None = None, jobs: int = 1, timeout: float = 30.0)
     elif jobs == 1:
         yield _InProcess()
     else:
-        with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
+        with process_pool(jobs) as pool:
             yield pool
 
 

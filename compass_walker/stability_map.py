@@ -18,6 +18,7 @@ from .config import WalkerConfig
 from .sweep import COLUMNS, Progress, Sweep, SweepRow, run_sweep
 
 STATUS = ("no_gait", "unstable", "stable")
+_LABELS = {"R": "R (m)", "a": "a (m), b = l - a", "gamma": "gamma = mH / m", "phi": "phi (rad)", "mu": "mu"}
 
 
 @dataclass(frozen=True)
@@ -97,8 +98,8 @@ def plot(path: Path, smap: StabilityMap, title: str = "") -> Path:
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_title(label)
     for ax in axes:
-        ax.set_xlabel(smap.x_param)
-        ax.set_ylabel(smap.y_param)
+        ax.set_xlabel(_LABELS[smap.x_param])
+        ax.set_ylabel(_LABELS[smap.y_param])
     if title:
         fig.suptitle(title)
     fig.savefig(path, dpi=110)

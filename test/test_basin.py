@@ -13,7 +13,7 @@ from compass_walker.cli import main
 from compass_walker.config import WalkerConfig
 from compass_walker.simulation import HybridStepper
 
-PASSIVE = WalkerConfig(model="semicircular", law="passive", R=0.25, slope=0.02)
+PASSIVE = WalkerConfig(model="semicircular", law="passive", slope=0.02).with_changes(R=0.25)
 
 
 def scalar_class(cfg: WalkerConfig, x0, z_star, steps: int, tol: float) -> tuple[str, str, int]:
@@ -68,7 +68,7 @@ def test_fixed_point_cell_converges_and_spec_is_checked(basin):
 
 def test_basin_cli_writes_png_npz_csv(tmp_path, capsys):
     out = tmp_path / "b"
-    rc = main(["basin", "--control", "passive", "--slope", "0.02", "--case", "R=0", "--case", "R=0.25",
+    rc = main(["basin", "--model", "semicircular", "--control", "passive", "--slope", "0.02", "--case", "R=0", "--case", "R=0.25",
                "--grid", "6x5", "--steps", "10", "--tol", "5e-3", "--out", str(out), "--jobs", "1", "--quiet"])
     assert rc == 0
     text = capsys.readouterr().out
@@ -91,5 +91,5 @@ def test_basin_cli_bad_input_exit_2(tmp_path, capsys, argv, match):
 
 
 def test_basin_cli_no_gait_exit_3(tmp_path, capsys):
-    rc = main(["basin", "--R", "0", "--grid", "3", "--out", str(tmp_path / "x"), "--quiet"])
+    rc = main(["basin", "--model", "semicircular", "--control", "uvpdw", "--R", "0", "--grid", "3", "--out", str(tmp_path / "x"), "--quiet"])
     assert rc == 3 and "no gait" in capsys.readouterr().out

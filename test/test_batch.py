@@ -7,6 +7,7 @@ import pytest
 import compass_walker as cw
 from compass_walker.batch import ImpactTable, array_law, walk
 from compass_walker.controllers import Saturated
+from compass_walker.feet import parse_foot
 
 
 def _semi(R=0.5):
@@ -21,12 +22,21 @@ LAWS = [
     ("virtual-flat", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
     ("linearized", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
     ("semicircular", 0.0, lambda m: Saturated(cw.make_controller("uvpdw", m, phi=0.03), max_hip=1.5)),
+    ("virtual-flat ellipse", 0.0, lambda m: cw.make_controller("uvpdw", m, phi=0.01)),
 ]
+
+
+def _model(name: str, slope: float = 0.0) -> cw.CompassModel:
+    """A model by name; 'NAME ellipse' has the elliptical foot ellipse:0.3,0.5."""
+    name, _, foot = name.partition(" ")
+    if foot:
+        return cw.make_model(name, cw.WalkerParams(), slope, foot=parse_foot("ellipse:0.3,0.5"))
+    return cw.make_model(name, cw.WalkerParams(R=0.0 if name == "flat" else 0.4), slope)
 
 
 @pytest.mark.parametrize("model_name, slope, make", LAWS)
 def test_array_law_equals_the_bound_law(model_name, slope, make):
-    model = cw.make_model(model_name, cw.WalkerParams(R=0.0 if model_name == "flat" else 0.4), slope)
+    model = _model(model_name, slope)
     law = make(model)
     rng = np.random.default_rng(3)
     x = rng.uniform([-0.5, -0.5, -2.0, -2.0], [0.5, 0.5, 2.0, 2.0], (200, 4))
@@ -103,6 +113,30 @@ def test_walks_equal_the_scalar_path_passive_and_linearized():
     _compare(flat, cw.make_controller("passive"), x0, 4)
     lin = cw.make_model("linearized", cw.WalkerParams(R=0.5))
     _compare(lin, cw.make_controller("uvpdw", lin, phi=0.02), x0[:6], 3)
+
+
+def test_walks_equal_the_scalar_path_elliptical_feet():
+    model = _model("semicircular ellipse")
+    law = cw.make_controller("uvpdw", model, phi=0.01)
+    fp = cw.find_limit_cycle(model, law).fixed_point
+    rng = np.random.default_rng(5)
+    x0 = np.tile(fp, (10, 1))
+    x0[:, 0] += rng.uniform(-0.1, 0.1, 10)
+    x0[:, 1] = -x0[:, 0]
+    x0[:, 2] += rng.uniform(-0.5, 0.5, 10)
+    assert "" in _compare(model, law, x0, 4)
+
+
+def test_effort_limit_is_the_scalar_failure():
+    model = _semi(0.5)
+    law = cw.make_controller("uvpdw", model, phi=0.01)
+    fp = cw.find_limit_cycle(model, law).fixed_point
+    tight = cw.Tolerances(max_integrator_steps=10)
+    res = walk(model, law, np.tile(fp, (2, 1)), 2, tolerances=tight)
+    ref = cw.simulate(model, law, fp, 2, record=False, tolerances=tight)
+    assert ref.failure.kind == cw.FailureKind.EFFORT_LIMIT
+    assert list(res.failure) == [ref.failure.kind.value] * 2
+    np.testing.assert_allclose(res.failure_state[0], ref.failure.state, atol=1e-9)
 
 
 def test_stop_ends_lanes_early():

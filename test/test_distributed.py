@@ -40,7 +40,7 @@ def test_tasks_run_on_the_cluster_workers(scheduler):
 
 
 def test_basin_on_the_cluster_equals_local(scheduler):
-    cfg = WalkerConfig(model="semicircular", law="passive", R=0.25, slope=0.02)
+    cfg = WalkerConfig(model="semicircular", law="passive", slope=0.02).with_changes(R=0.25)
     spec = BasinSpec(nx=8, ny=6, steps=12, tol=5e-3)
     local = compute_basin(cfg, spec, jobs=1)
     remote = compute_basin(cfg, spec, scheduler=scheduler, chunks=4)
@@ -55,7 +55,7 @@ def test_sweep_on_the_cluster_equals_local(scheduler):
 
 
 def test_stability_map_cli_on_the_cluster_equals_local(scheduler, tmp_path, capsys):
-    argv = ["stability-map", "--x", "R", "--x-values", "0.2,0.5", "--y", "phi", "--y-values", "0.01,0.02", "--quiet"]
+    argv = ["stability-map", "--model", "semicircular", "--control", "uvpdw", "--x", "R", "--x-values", "0.2,0.5", "--y", "phi", "--y-values", "0.01,0.02", "--quiet"]
     assert main([*argv, "--out", str(tmp_path / "local"), "--jobs", "1"]) == 0
     assert main([*argv, "--out", str(tmp_path / "remote"), "--scheduler", scheduler]) == 0
     a, b = np.load(tmp_path / "local.npz"), np.load(tmp_path / "remote.npz")
@@ -66,6 +66,7 @@ def test_stability_map_cli_on_the_cluster_equals_local(scheduler, tmp_path, caps
 
 def test_missing_dask_is_exit_2_with_the_pip_command(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
-    rc = main(["sweep", "--param", "R", "--values", "0.5", "--quiet", "--scheduler", "tcp://127.0.0.1:1"])
+    rc = main(["sweep", "--model", "semicircular", "--control", "uvpdw", "--param", "R", "--values", "0.5", "--quiet",
+               "--scheduler", "tcp://127.0.0.1:1"])
     assert rc == 2
     assert PIP_DASK in capsys.readouterr().err

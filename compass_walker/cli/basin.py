@@ -25,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_walker_options(p)
     p.add_argument("--x-axis", choices=SECTION, default="theta1", help="varied section coordinate (default theta1)")
     p.add_argument("--y-axis", choices=SECTION, default="dtheta1", help="second one (default dtheta1)")
-    p.add_argument("--x-range", metavar="LO:HI", help="absolute range of --x-axis (default: fixed point +- "
+    p.add_argument("--x-range", metavar="LO:HI", help="absolute range of --x-axis, negative as --x-range=-0.4:-0.1 (default: fixed point +- "
                    "0.12 rad or 0.6 rad/s for dtheta1, 1.5 rad/s for dtheta2)")
     p.add_argument("--y-range", metavar="LO:HI", help="absolute range of --y-axis (default as --x-range)")
     p.add_argument("--grid", default="41", metavar="N[xM]", help="grid points along x (and y), default 41")
@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     basins, missing = [], []
     progress = None if args.quiet else Progress(len(cases), "basin cases")
     for text, cfg in cases:
-        label = text or f"{cfg.model}, {cfg.law}, R = {cfg.R:g} m"
+        label = text or f"{cfg.model}, {cfg.law}, R = {cfg.params.R:g} m"
         try:
             b = compute_basin(cfg, spec, label=label, scheduler=scheduler, jobs=jobs)
         except NoGaitFound as exc:
