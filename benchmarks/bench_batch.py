@@ -1,7 +1,7 @@
 """Cost per walking step per initial condition: the batched integrator, the scalar path and Drake.
 
 Run: ``python benchmarks/bench_batch.py [--lanes 10000] [--steps 5]``. One run measures, on this
-machine and at its current load, the three costs side by side for the passive point-foot gait of
+machine and at its current load, the three costs side by side (each the best of ``--repeats`` rounds) for the passive point-foot gait of
 bench_poincare.py (Table I, slope 0.0525; the gait Drake's ``CompassGait`` walks), and the batch
 and scalar costs for UVPDW on semicircular feet (Fig. 8: R = 0.5 m, phi = 0.01 rad). The lanes
 start at the fixed point perturbed on the section (theta1+ by up to 0.01 rad, dtheta1+ by up to
@@ -11,6 +11,7 @@ issue 12 is batch/scalar <= 0.1 and batch/Drake RK5 (accuracy 1e-8) <= 0.1.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -32,38 +33,43 @@ def _starts(fixed_point: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
     return x0
 
 
-def costs(model: cw.CompassModel, law: cw.Controller, lanes: int, steps: int, scalar_runs: int) -> dict:
-    """Seconds per walking step per initial condition, batch and scalar, from the same starts."""
+def costs(model: cw.CompassModel, law: cw.Controller, lanes: int, steps: int, scalar_runs: int,
+          repeats: int) -> dict:
+    """Seconds per walking step per initial condition, batch and scalar, from the same starts; best of
+    ``repeats`` rounds."""
     lc = cw.find_limit_cycle(model, law)
     x0 = _starts(lc.fixed_point, lanes)
-    t0 = time.perf_counter()
-    res = walk(model, law, x0, steps)
-    batch = (time.perf_counter() - t0) / (lanes * steps)
-    walked = int(res.steps_walked.sum())
-    t0 = time.perf_counter()
-    for x in x0[:scalar_runs]:
-        cw.simulate(model, law, x, steps, record=False)
-    scalar = (time.perf_counter() - t0) / (scalar_runs * steps)
-    return {"batch": batch, "scalar": scalar, "walked": walked, "asked": lanes * steps, "period": lc.period}
+    batch, scalar = math.inf, math.inf
+    for _ in range(repeats):  # best of, as drake_step_time does: the least-loaded round
+        t0 = time.perf_counter()
+        res = walk(model, law, x0, steps)
+        batch = min(batch, (time.perf_counter() - t0) / (lanes * steps))
+        t0 = time.perf_counter()
+        for x in x0[:scalar_runs]:
+            cw.simulate(model, law, x, steps, record=False)
+        scalar = min(scalar, (time.perf_counter() - t0) / (scalar_runs * steps))
+    return {"batch": batch, "scalar": scalar, "walked": int(res.steps_walked.sum()), "asked": lanes * steps}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lanes", type=int, default=10_000, help="initial conditions in the batch (default 10^4)")
     parser.add_argument("--steps", type=int, default=5, help="walking steps per initial condition (default 5)")
-    parser.add_argument("--scalar-runs", type=int, default=40, help="initial conditions walked by the scalar path")
+    parser.add_argument("--scalar-runs", type=int, default=20, help="initial conditions walked by the scalar path")
+    parser.add_argument("--repeats", type=int, default=3, help="rounds of each measurement, the best counts")
     args = parser.parse_args(argv)
     print(f"compass_walker {cw.__version__}, numpy {np.__version__}, Python {sys.version.split()[0]}; "
           f"{args.lanes} lanes x {args.steps} steps, rtol {cw.Tolerances().rtol:g}")
     passive = costs(cw.make_model("flat", cw.WalkerParams(), slope=SLOPE), cw.make_controller("passive"),
-                    args.lanes, args.steps, args.scalar_runs)
+                    args.lanes, args.steps, args.scalar_runs, args.repeats)
     semi = cw.make_model("semicircular", cw.WalkerParams(R=0.5))
-    uvpdw = costs(semi, cw.make_controller("uvpdw", semi, phi=0.01), args.lanes, args.steps, args.scalar_runs)
+    uvpdw = costs(semi, cw.make_controller("uvpdw", semi, phi=0.01), args.lanes, args.steps, args.scalar_runs,
+                  args.repeats)
     drake = None
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     try:
         import drake_compass
-        drake = drake_compass.drake_step_time("rk5", 1e-8)
+        drake = drake_compass.drake_step_time("rk5", 1e-8, repeats=args.repeats)
     except ImportError as exc:
         print(f"Drake row skipped: {exc}")
     for name, row in (("passive point feet, slope 0.0525", passive), ("UVPDW semicircular R 0.5, phi 0.01", uvpdw)):

@@ -67,12 +67,18 @@ def _com_x_rates(model: CompassModel) -> tuple[Callable, Callable]:
         J = model.com_jacobian(np.stack([t1, t2], -1))
         return J[..., 0, 0], J[..., 0, 1]
 
-    jx = _on_arrays(model.jx, jx_arrays, 2)
+    def jx_base(t1: np.ndarray, t2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        j = model._jac(t1, np.sin(t1), np.cos(t1), 0.0, np.cos(t2))  # CompassModel.jx on arrays
+        return j[0], j[1]
+
+    jx = jx_base if type(model).jx is CompassModel.jx else _on_arrays(model.jx, jx_arrays, 2)
 
     def xg_dot_arrays(t1: np.ndarray, t2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
         j1, j2 = jx(t1, t2)
         return j1 * d1 + j2 * d2
 
+    if type(model).xg_dot is CompassModel.xg_dot:
+        return jx, xg_dot_arrays
     return jx, _on_arrays(model.xg_dot, xg_dot_arrays, 4)
 
 
@@ -143,20 +149,36 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
     return per_lane
 
 
+def _inertia_and_bias(model: CompassModel) -> Callable:
+    """y (4, n) -> (M11, M12, M22, h1, h2) from the model's array API (``mass_matrix``, ``bias``).
+
+    Where both are the base class's, they are one ``_terms`` evaluation each; it is then done once.
+    """
+    base = CompassModel.mass_matrix, CompassModel.bias
+    if (type(model).mass_matrix, type(model).bias) == base:
+        def once(y: np.ndarray) -> tuple:
+            return model._terms(*model._trig(y[:2].T), y[2], y[3])
+        return once
+
+    def public(y: np.ndarray) -> tuple:
+        M, h = model.mass_matrix(y[:2].T), model.bias(y.T)
+        return M[:, 0, 0], M[:, 0, 1], M[:, 1, 1], h[:, 0], h[:, 1]
+    return public
+
+
 def _dynamics(model: CompassModel, law: ArrayLaw) -> Callable:
     """y (4, n) -> (ddtheta (2, n), singular mask): M(theta) ddtheta = S u - h (Eqs. 1, 25)."""
+    terms = _inertia_and_bias(model)
+
     def f(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u1, u2, bad = law(y[0], y[1], y[2], y[3])
         if not bad.size:
             bad = np.zeros(y.shape[1], dtype=bool)
-        yt = y.T
-        M = model.mass_matrix(yt[:, :2])
-        h = model.bias(yt)
-        r1 = u1 + u2 - h[:, 0]  # S u = (u1 + u2, -u2)
-        r2 = -u2 - h[:, 1]
-        M11, M12, M21, M22 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
-        det = M11 * M22 - M12 * M21
-        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M21 * r1) / det]), bad
+        M11, M12, M22, h1, h2 = terms(y)
+        r1 = u1 + u2 - h1  # S u = (u1 + u2, -u2)
+        r2 = -u2 - h2
+        det = M11 * M22 - M12 * M12
+        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M12 * r1) / det]), bad
     return f
 
 

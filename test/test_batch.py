@@ -90,17 +90,22 @@ def _compare(model, law, x0, steps):
     return kinds
 
 
+def _around_gait(model, law, n: int, seed: int, d_theta: tuple, d_rate1: float, d_rate2: float = 0.0):
+    """n post-impact states: the gait's fixed point with random offsets on the section."""
+    fp = cw.find_limit_cycle(model, law).fixed_point
+    rng = np.random.default_rng(seed)
+    x0 = np.tile(fp, (n, 1))
+    x0[:, 0] += rng.uniform(*d_theta, n)
+    x0[:, 1] = -x0[:, 0]
+    x0[:, 2] += rng.uniform(-d_rate1, d_rate1, n)
+    x0[:, 3] += rng.uniform(-d_rate2, d_rate2, n)
+    return x0
+
+
 def test_walks_equal_the_scalar_path_uvpdw_semicircular():
     model = _semi(0.5)
     law = cw.make_controller("uvpdw", model, phi=0.01)
-    fp = cw.find_limit_cycle(model, law).fixed_point
-    rng = np.random.default_rng(7)
-    x0 = np.tile(fp, (24, 1))
-    x0[:, 0] += rng.uniform(-0.15, 0.1, 24)
-    x0[:, 1] = -x0[:, 0]
-    x0[:, 2] += rng.uniform(-0.6, 0.6, 24)
-    x0[:, 3] += rng.uniform(-0.8, 0.8, 24)
-    kinds = _compare(model, law, x0, 6)
+    kinds = _compare(model, law, _around_gait(model, law, 24, 7, (-0.15, 0.1), 0.6, 0.8), 6)
     assert "" in kinds and len(kinds) >= 2, f"the random starts should both walk and fail (got {kinds})"
 
 
@@ -118,13 +123,7 @@ def test_walks_equal_the_scalar_path_passive_and_linearized():
 def test_walks_equal_the_scalar_path_elliptical_feet():
     model = _model("semicircular ellipse")
     law = cw.make_controller("uvpdw", model, phi=0.01)
-    fp = cw.find_limit_cycle(model, law).fixed_point
-    rng = np.random.default_rng(5)
-    x0 = np.tile(fp, (10, 1))
-    x0[:, 0] += rng.uniform(-0.1, 0.1, 10)
-    x0[:, 1] = -x0[:, 0]
-    x0[:, 2] += rng.uniform(-0.5, 0.5, 10)
-    assert "" in _compare(model, law, x0, 4)
+    assert "" in _compare(model, law, _around_gait(model, law, 10, 5, (-0.1, 0.1), 0.5), 4)
 
 
 def test_effort_limit_is_the_scalar_failure():
