@@ -57,8 +57,8 @@ def test_array_law_equals_the_bound_law(model_name, slope, make):
 
 
 def test_impact_table_equals_heel_strike():
-    for model in (_semi(0.5), cw.make_model("flat", cw.WalkerParams()), cw.make_model("virtual-flat",
-                                                                                       cw.WalkerParams(R=0.3))):
+    for model in (_semi(0.5), cw.make_model("flat", cw.WalkerParams()),
+                  cw.make_model("virtual-flat", cw.WalkerParams(R=0.3)), _model("semicircular ellipse")):
         table = ImpactTable(model)
         rng = np.random.default_rng(1)
         alpha = rng.uniform(0.02, 1.25, 300)
