@@ -41,6 +41,7 @@ _NS = _dop.N_STAGES
 
 
 def _row(coefficients: dict[int, float], n: int) -> np.ndarray:
+    """A tableau row {stage: coefficient} as a dense vector over ``n`` stages."""
     return np.array([coefficients.get(j, 0.0) for j in range(n)])
 
 
@@ -51,11 +52,10 @@ _B, _E3, _E5 = (_row(c, _NS) for c in (_dop.B, _dop.E3, _dop.ER))
 # ---- control laws and dynamics on arrays -----------------------------------------------------
 def _on_arrays(fn: Callable, fallback: Callable, nargs: int) -> Callable:
     """``fn`` if it evaluates on numpy arrays (e.g. a linearised model's constant Jacobian), else
-    ``fallback``, its array form built on the model's array API."""
-    probe = np.array([0.1, 0.2])
+    ``fallback``, its array form built on the model's array API (a float-only ``fn``, using
+    ``math``, raises TypeError on an array)."""
     try:
-        out = fn(*(probe,) * nargs)
-        np.broadcast_arrays(*np.atleast_1d(*out)) if isinstance(out, tuple) else np.asarray(out, dtype=float)
+        fn(*(np.array([0.1, 0.2]),) * nargs)
     except TypeError:
         return fallback
     return fn
@@ -318,7 +318,10 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
     h = np.empty(n)
     for i in range(n):  # the scalar path's first step (once per lane)
         if not bad[i]:
-            h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+            try:
+                h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+            except ControllerSingularity:
+                bad[i] = True
     t = np.zeros(n)
     t_step = np.zeros(n)
     err_prev = np.ones(n)
