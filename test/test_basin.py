@@ -11,10 +11,9 @@ import pytest
 from compass_walker.basin import CLASSES, BasinSpec, compute_basin
 from compass_walker.cli import main
 from compass_walker.config import WalkerConfig
-from compass_walker.params import WalkerParams
 from compass_walker.simulation import HybridStepper
 
-PASSIVE = WalkerConfig(model="semicircular", law="passive", params=WalkerParams(R=0.25), slope=0.02)
+PASSIVE = WalkerConfig(model="semicircular", law="passive", slope=0.02).with_changes(R=0.25)
 
 
 def scalar_class(cfg: WalkerConfig, x0, z_star, steps: int, tol: float) -> tuple[str, str, int]:
@@ -87,7 +86,7 @@ def test_basin_cli_writes_png_npz_csv(tmp_path, capsys):
     (["--case", "Q=1"], "case must be space-separated KEY=VALUE"), (["--x-range", "1"], "x-range must be LO:HI"),
     (["--grid", "ax3"], "grid must be N or NxM"), (["--scheduler", "not an address"], "scheduler must be")])
 def test_basin_cli_bad_input_exit_2(tmp_path, capsys, argv, match):
-    assert main(["basin", "--model", "semicircular", "--control", "uvpdw", "--out", str(tmp_path / "x"), "--quiet", *argv]) == 2
+    assert main(["basin", "--out", str(tmp_path / "x"), "--quiet", *argv]) == 2
     assert match in capsys.readouterr().err
 
 
