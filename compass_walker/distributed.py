@@ -14,6 +14,8 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from .pools import process_pool
+
 PIP_DASK = "pip install 'compass_walker[dask]'"
 SCHEDULER_HELP = ("run on an existing dask.distributed cluster at this scheduler address "
                   "(e.g. tcp://127.0.0.1:8786; needs " + PIP_DASK + "); default: local processes")
@@ -65,7 +67,7 @@ def executor(scheduler: str | None = None, jobs: int = 1, timeout: float = 30.0)
     elif jobs == 1:
         yield _InProcess()
     else:
-        with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
+        with process_pool(jobs) as pool:  # workers end with this process
             yield pool
 
 

@@ -163,9 +163,9 @@ _LAW = ("config", "cli", *WALKER_NODES)
 _RUN = ("config", "simulator")
 
 PARAMETERS: dict[str, Param] = {p.name: p for p in (
-    Param("model", "string", "flat", "", "walker model", ("config", "cli", *WALKER_NODES),
+    Param("model", "string", "semicircular", "", "walker model", ("config", "cli", *WALKER_NODES),
           choices=_registry("models", "MODEL_NAMES")),
-    Param("law", "string", "ctr", "", "control law (and valid for the model)", _LAW,
+    Param("law", "string", "uvpdw", "", "control law (and valid for the model)", _LAW,
           choices=_registry("controllers", "LAW_NAMES"), runtime=("controller",), cli="--control"),
     Param("mH", "double", 10.0, "kg", "hip mass (Table I)", _WALKER, (1e-3, 1e4)),
     Param("m", "double", 5.0, "kg", "leg mass (Table I)", _WALKER, (1e-3, 1e4)),

@@ -10,10 +10,10 @@ import pytest
 
 from compass_walker.basin import CLASSES, BasinSpec, compute_basin
 from compass_walker.cli import main
-from compass_walker.config import WalkerConfig
+from compass_walker.config import WalkerConfig, config_from_mapping
 from compass_walker.simulation import HybridStepper
 
-PASSIVE = WalkerConfig(model="semicircular", law="passive", R=0.25, slope=0.02)
+PASSIVE = config_from_mapping({"model": "semicircular", "law": "passive", "R": 0.25, "slope": 0.02})
 
 
 def scalar_class(cfg: WalkerConfig, x0, z_star, steps: int, tol: float) -> tuple[str, str, int]:

@@ -10,7 +10,7 @@ import pytest
 
 from compass_walker.basin import BasinSpec, compute_basin
 from compass_walker.cli import main
-from compass_walker.config import WalkerConfig
+from compass_walker.config import config_from_mapping
 from compass_walker.distributed import PIP_DASK, run_tasks
 from compass_walker.sweep import Sweep, run_sweep
 
@@ -40,7 +40,7 @@ def test_tasks_run_on_the_cluster_workers(scheduler):
 
 
 def test_basin_on_the_cluster_equals_local(scheduler):
-    cfg = WalkerConfig(model="semicircular", law="passive", R=0.25, slope=0.02)
+    cfg = config_from_mapping({"model": "semicircular", "law": "passive", "R": 0.25, "slope": 0.02})
     spec = BasinSpec(nx=8, ny=6, steps=12, tol=5e-3)
     local = compute_basin(cfg, spec, jobs=1)
     remote = compute_basin(cfg, spec, scheduler=scheduler, chunks=4)

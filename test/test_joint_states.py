@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from compass_walker.components.joint_states import JOINT_NAMES, joint_efforts, joint_state, model_torques
-from compass_walker.config import WalkerConfig
+from compass_walker.config import WalkerConfig, config_from_mapping
 from compass_walker.limit_cycle import find_limit_cycle
 from compass_walker.simulation import simulate
 from compass_walker.urdf import robot_description
@@ -40,7 +40,7 @@ def test_bad_input_is_named():
 
 
 def test_positions_are_continuous_through_heel_strikes_and_the_work_is_the_energy_restored():
-    model, law = WalkerConfig(law="ctr", model="flat", R=0.0, phi=0.02, mu=8.0).build()
+    model, law = config_from_mapping({"law": "ctr", "model": "flat", "R": 0.0, "phi": 0.02, "mu": 8.0}).build()
     x0 = find_limit_cycle(model, law).fixed_point
     result = simulate(model, law, x0, 3, sample_dt=1e-3)
     tr = result.trajectory

@@ -17,13 +17,14 @@ from compass_walker.components.visualizer import (
     marker_array_fields,
     walker_markers,
 )
-from compass_walker.config import WalkerConfig
+from compass_walker.config import config_from_mapping
 from compass_walker.virtual_gravity import virtual_gravity_sample
 
 CONFIGS = {
-    "uvpdw": WalkerConfig(),
-    "ctr-flat": WalkerConfig(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
-    "passive-slope": WalkerConfig(law="passive", R=0.3, slope=0.03, initial_state=(-0.2, 0.2, 1.0, 0.4)),
+    "uvpdw": config_from_mapping({"model": "semicircular", "law": "uvpdw", "R": 0.5}),
+    "ctr-flat": config_from_mapping({"model": "flat", "law": "ctr", "R": 0.0, "phi": 0.02, "mu": 8.0}),
+    "passive-slope": config_from_mapping({"model": "semicircular", "law": "passive", "R": 0.3, "slope": 0.03,
+                                          "initial_state": (-0.2, 0.2, 1.0, 0.4)}),
 }
 
 

@@ -11,7 +11,7 @@ import importlib
 import os
 import sys
 
-from .paths import check_outputs, outputs
+from .paths import check_outputs, output_paths
 
 SUBCOMMANDS = (
     "limit_cycle",
@@ -71,5 +71,5 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(exc, BrokenPipeError):  # output piped into e.g. `head`: not an error
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             return EXIT_OK
-        where = exc.filename or ", ".join(f"--{name} {path}" for name, path in outputs(args)) or "a file"
+        where = exc.filename or ", ".join(f"--{name} {path}" for name, path in output_paths(args)) or "a file"
         return _error(f"{where}: {exc.strerror or exc}")

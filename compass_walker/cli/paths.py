@@ -45,7 +45,7 @@ def check_output_dir(option: str, path: Path) -> None:
         raise ValueError(f"--{option} {path}: cannot be created ({ancestor} is not a writable directory)")
 
 
-def outputs(args: argparse.Namespace) -> list[tuple[str, Path]]:
+def output_paths(args: argparse.Namespace) -> list[tuple[str, Path]]:
     """The output path options of a parsed command line, as ``(option name, path)``."""
     return [(name, value) for name in (*OUTPUT_FILES, *OUTPUT_DIRS)
             if isinstance(value := getattr(args, name, None), Path)]
@@ -54,7 +54,7 @@ def outputs(args: argparse.Namespace) -> list[tuple[str, Path]]:
 def check_outputs(args: argparse.Namespace) -> None:
     """Check every output path option of a parsed command line (see OUTPUT_FILES, OUTPUT_DIRS)."""
     prefix = getattr(args, "command", None) in PREFIX_COMMANDS
-    for name, path in outputs(args):
+    for name, path in output_paths(args):
         if name in OUTPUT_FILES:
             check_output_file(name, path)
         elif prefix and name == "out":
