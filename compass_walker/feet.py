@@ -184,6 +184,7 @@ class FourierFoot(Foot):
     The profile from the tip is ``p(psi) = integral_0^psi rho(phi) (cos phi, sin phi) dphi``
     (closed form per harmonic), the support function about the tip ``h = p . (sin, -cos)`` and
     ``h' = p . (cos, sin)``. Refused if rho is not positive on |psi| <= pi/2 (not strictly convex).
+    ``fourier:R`` is the circle of radius R through the general path (``circle:R`` is the closed form).
     """
 
     def __init__(self, coefficients: Any) -> None:
@@ -199,8 +200,6 @@ class FourierFoot(Foot):
         if rho[i] <= 0.0:
             raise ValueError(f"foot {self.spec!r} is not convex: its radius of curvature is {rho[i]:.4g} m <= 0 "
                              f"at normal angle {_CHECK_GRID[i]:.4g} rad (must be > 0 on |psi| <= pi/2)")
-        if len(C) == 1:
-            self.radius = None  # a circle through the general path (CircleFoot is the closed form)
 
     @property
     def spec(self) -> str:
