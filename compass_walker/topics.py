@@ -36,6 +36,7 @@ from .components.messages import (
     WalkerState,
 )
 from .config import WalkerConfig, config_from_mapping
+from .urdf import BASE_FRAME, FIXED_FRAME
 
 NS_PER_S = 1_000_000_000
 
@@ -54,6 +55,22 @@ class Topic:
     key: str
     doc: str
     latched: bool = False
+
+    @property
+    def ros_name(self) -> str:
+        """The name the nodes use: :func:`ros_name` of :attr:`name`."""
+        return ros_name(self.name)
+
+
+GLOBAL_NAMES = ("/clock", "/tf", "/tf_static")
+"""Topics that stay absolute in a namespace: the simulation clock and TF (REP 105, tf2)."""
+
+
+def ros_name(name: str) -> str:
+    """A topic's name for the nodes: relative (resolved in the node's namespace, so ``-r __ns:=/w1``
+    gives ``/w1/walker/state``), except the global :data:`GLOBAL_NAMES`. :attr:`Topic.name` is the
+    name in the default namespace, which the bags keep for every topic whatever the namespace."""
+    return name if name in GLOBAL_NAMES else name.lstrip("/")
 
 
 WALKER_CONFIG = Topic(
@@ -101,6 +118,17 @@ TOPICS: tuple[Topic, ...] = (
 )
 """Every topic of the suite, in the order the bag writer registers them."""
 
+ROBOT_DESCRIPTION = Topic(
+    "/robot_description", "std_msgs/msg/String", "",
+    "the walker's URDF (compass_walker.urdf), as robot_state_publisher publishes it", latched=True)
+MARKERS = Topic(
+    "/walker/markers", "visualization_msgs/msg/MarkerArray", "",
+    "legs, feet, hip, CoM, contact and virtual-gravity arrows in the fixed frame (components.visualizer)")
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "", "odom -> base_link, the floating hip (compass_walker.urdf)")
+
+VIEW_TOPICS: tuple[Topic, ...] = (ROBOT_DESCRIPTION, MARKERS, TF)
+"""Observation outputs for RViz: derived from the config and the states, so not recorded (``key`` '')."""
+
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""
 
@@ -144,9 +172,13 @@ def _plain(value: Any) -> Any:
     return [_plain(v) for v in value]
 
 
-def _stamped(t: float, body: Any) -> Fields:
-    """``header`` (stamp ``t``, empty frame_id) plus the fields of the dataclass ``body`` except ``t``."""
-    out: Fields = {"header": {"stamp": time_fields(t), "frame_id": ""}}
+def _header(t: float, frame_id: str) -> Fields:
+    return {"stamp": time_fields(t), "frame_id": frame_id}
+
+
+def _stamped(t: float, body: Any, frame_id: str) -> Fields:
+    """``header`` (stamp ``t``, ``frame_id``) plus the fields of the dataclass ``body`` except ``t``."""
+    out: Fields = {"header": _header(t, frame_id)}
     for name in _body_fields(type(body)):
         out[name] = _plain(getattr(body, name))
     return out
@@ -158,9 +190,9 @@ def _body_fields(cls: type) -> tuple[str, ...]:
     return tuple(f.name for f in fields(cls) if f.name != "t")
 
 
-def _torque_command(t: float, u: list[float]) -> Fields:
+def _torque_command(t: float, u: list[float], frame_id: str) -> Fields:
     """``TorqueCommand`` fields: stamp ``t``, ``torque`` u."""
-    return {"header": {"stamp": time_fields(t), "frame_id": ""}, "torque": u}
+    return {"header": _header(t, frame_id), "torque": u}
 
 
 _TOPIC_OF: dict[type, Topic] = {
@@ -172,28 +204,33 @@ _TOPIC_OF: dict[type, Topic] = {
 }
 
 
-def to_fields(msg: Any) -> list[tuple[str, Fields]]:
+def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
     """The ``(topic, fields)`` a component message is published as, in publishing order.
+
+    ``header.frame_id``: the fixed frame ``odom`` for the world-frame quantities (states, impacts,
+    virtual gravity, metrics, failures), ``base_link`` for the joint states and torques, each
+    after ``frame_prefix`` (``'w1/'`` for a suite in namespace w1; bags keep the plain names).
 
     A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
     ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
     :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``); an
     :class:`AppliedTorque` yields ``/walker/applied_torque`` (``TorqueCommand``).
     """
+    world, joints = frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME
     if isinstance(msg, Command):
         u = _plain(msg.u)
         layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
         return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
-                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u))]
+                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u, joints))]
     if isinstance(msg, AppliedTorque):
-        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u)))]
+        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
     if isinstance(msg, VirtualGravity):
-        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
+        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample, world))]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
         raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
                         f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, AppliedTorque, VirtualGravity))}")
-    out = [(topic.name, _stamped(msg.t, msg))]
+    out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
     return out
@@ -219,8 +256,10 @@ def config_from_yaml(text: str) -> WalkerConfig:
     """Inverse of :func:`config_yaml`; raises ValueError naming the problem."""
     try:
         doc = yaml.safe_load(text)
-    except (yaml.YAMLError, RecursionError) as exc:
+    except yaml.YAMLError as exc:
         raise ValueError(f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise ValueError("not valid YAML: nested too deeply") from None
     section = doc.get("/**") if isinstance(doc, dict) else None
     params = section.get("ros__parameters") if isinstance(section, dict) else None
     if not isinstance(params, dict):

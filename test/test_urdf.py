@@ -12,6 +12,7 @@ import pytest
 
 from compass_walker.components.joint_states import JOINT_NAMES
 from compass_walker.config import load_config
+from compass_walker.feet import parse_foot
 from compass_walker.models import make_model
 from compass_walker.params import WalkerParams
 from compass_walker.urdf import BASE_FRAME, LEG_LINKS, base_transform, hip_position, walker_urdf
@@ -19,7 +20,8 @@ from compass_walker.urdf import BASE_FRAME, LEG_LINKS, base_transform, hip_posit
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = WalkerParams(mH=8.0, m=3.0, a=0.6, b=0.35, R=0.3)  # not Table I: a != b catches a swap
 MODELS = [make_model("semicircular", PARAMS), make_model("flat", PARAMS.replace(R=0.0)),
-          make_model("semicircular", PARAMS, slope=0.05)]
+          make_model("semicircular", PARAMS, slope=0.05),
+          make_model("semicircular", PARAMS.replace(R=0.0), foot=parse_foot("ellipse:0.2,0.35"))]
 
 
 def _vec(text: str) -> np.ndarray:
@@ -61,7 +63,7 @@ def _point_masses(links, joints, model, q):
     return out
 
 
-@pytest.mark.parametrize("model", MODELS, ids=lambda m: f"{m.name}-slope{m.slope}")
+@pytest.mark.parametrize("model", MODELS, ids=lambda m: f"{m.name}-{m.dyn_foot.spec}-slope{m.slope}")
 def test_kinematic_tree(model):
     root, links, joints = _tree(model)
     assert root.tag == "robot"
@@ -77,7 +79,7 @@ def test_kinematic_tree(model):
         assert list(_vec(j.find("origin").get("xyz"))) == [0.0, 0.0, 0.0]
 
 
-@pytest.mark.parametrize("model", MODELS, ids=lambda m: f"{m.name}-slope{m.slope}")
+@pytest.mark.parametrize("model", MODELS, ids=lambda m: f"{m.name}-{m.dyn_foot.spec}-slope{m.slope}")
 def test_masses_give_the_models_inertia_matrix_and_com(model):
     _, links, joints = _tree(model)
     p = model.params
@@ -152,4 +154,4 @@ def test_cli_writes_the_configs_urdf(tmp_path):
     assert proc.returncode == 0, proc.stderr
     config = load_config(cfg)
     assert out.read_text() == walker_urdf(config.build()[0])
-    assert f'mH={config.mH:g} m={config.m:g}' in out.read_text()
+    assert f'mH={config.params.mH:g} m={config.params.m:g}' in out.read_text()
