@@ -118,8 +118,8 @@ extras = {
     'bags': ['rosbags>=0.10.11'],
     'plots': ['matplotlib'],
 }
-# sympy derives the equations of motion independently in test_models.py
-test_requires = ['pytest', 'sympy'] + extras['bags'] + extras['plots']
+# sympy derives the equations of motion independently in test_models.py; hypothesis explores input
+test_requires = ['pytest', 'hypothesis', 'sympy'] + extras['bags'] + extras['plots']
 extras['test'] = test_requires
 extras['all'] = sorted({req for reqs in extras.values() for req in reqs})
 

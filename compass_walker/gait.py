@@ -1,6 +1,7 @@
 """Typed results of a hybrid simulation: per-step records, failures and the trajectory."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -31,11 +32,18 @@ class GaitFailure:
         return f"{self.kind.value} at t = {self.time:.6f} s in step {self.step_index}: {self.reason}"
 
 
+METRIC_FIELDS = ("period", "step_length", "com_advance", "speed", "specific_resistance", "restored_energy",
+                 "heel_strike_loss")
+"""The descriptors of a step that ``GaitMetrics.msg`` carries (with its ``step_index`` and stamp ``t``)."""
+
+
 @dataclass(frozen=True)
 class StepRecord:
-    """One step, post-impact (0+) to the next heel strike (T-), Eqs. 28-31 and 39."""
+    """One step, post-impact (0+) to the next heel strike (T-), Eqs. 28-31 and 39: what the
+    simulation, the analyzer (``/analyzer/gait_metrics``) and bag analysis report, all computed by
+    :func:`compass_walker.efficiency.step_record`."""
 
-    index: int
+    step_index: int
     t_start: float
     period: float  # T (s)
     x_start: tuple[float, float, float, float]  # post-impact state at 0+
@@ -54,9 +62,15 @@ class StepRecord:
     N: np.ndarray = field(repr=False, compare=False)  # dissipation matrix of Eq. 39
 
     @property
+    def t(self) -> float:
+        """Time of the heel strike ending the step (s): the stamp of its GaitMetrics message, as
+        ``t`` is the stamp of every component message."""
+        return self.t_start + self.period
+
+    @property
     def speed(self) -> float:
         """Walking speed v = dXg / T (Eq. 30)."""
-        return self.com_advance / self.period
+        return self.com_advance / self.period if self.period > 0.0 else math.nan
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .controllers import Controller, ControllerSingularity, TorqueFn
+from .efficiency import abs_powers, step_record
 from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
 from .impact import heel_strike
 from .integrator import initial_step, stepper
@@ -49,7 +50,7 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
         def fq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
             u1, u2 = torque(t1, t2, d1, d2)
             a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-            return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+            return a1, a2, *abs_powers(d1, d2, u1, u2)
         return fq
     u1, u2 = float(torque[0]), float(torque[1])
     if not quadrature:
@@ -59,7 +60,7 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
 
     def gq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
         a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-        return a1, a2, abs(d1 * u1), abs((d1 - d2) * u2)
+        return a1, a2, *abs_powers(d1, d2, u1, u2)
     return gq
 
 
@@ -92,8 +93,6 @@ class HybridStepper:
     # ---- bookkeeping ---------------------------------------------------------------------------
     def _begin_step(self) -> None:
         self._t_step, self._x_step = self.t, self.x
-        self._E_step = self.model.point(self.x)[4]
-        self._X_step = self.com_x()
         self._contact_step = self.contact_x()
         self._work = [0.0, 0.0]
 
@@ -239,20 +238,12 @@ class HybridStepper:
         return False
 
     def _impact(self, t: float, y: tuple) -> StepRecord:
-        model, p = self.model, self.model.params
+        model = self.model
         x_minus: State = tuple(y[:4])  # type: ignore[assignment]
         imp = heel_strike(model, x_minus)
-        E_minus = model.point(x_minus)[4]
-        dX = self.com_x(x_minus) - self._X_step
-        work = (y[4], y[5]) if self.quadrature else (math.nan, math.nan)
-        real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
-        rec = StepRecord(
-            index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,
-            x_minus=x_minus, x_plus=imp.x_plus, stance_leg=self.stance_leg, contact_x=self._contact_step,
-            step_length=self.x_origin + model.R_dyn * x_minus[0] + imp.contact_jump - self._contact_step,
-            com_advance=dX, restored_energy=E_minus - self._E_step,
-            heel_strike_loss=imp.energy_lost, ankle_abs_work=work[0], hip_abs_work=work[1],
-            specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf, N=imp.N)
+        rec = step_record(model, step_index=self.step_index, stance_leg=self.stance_leg, t_start=self._t_step,
+                          x_start=self._x_step, contact_x=self._contact_step, t_end=t, x_minus=x_minus, impact=imp,
+                          abs_work=(y[4], y[5]) if self.quadrature else (math.nan, math.nan))
         R = model.R_dyn
         self.x_origin += R * x_minus[0] + imp.contact_jump - R * x_minus[1]
         self.x, self.t = imp.x_plus, t

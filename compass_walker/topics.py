@@ -28,13 +28,13 @@ from .components.messages import (
     AppliedTorque,
     Command,
     GaitFailureEvent,
-    GaitMetrics,
     HeelStrike,
     JointStates,
-    VirtualGravity,
+    StampedVirtualGravity,
     WalkerState,
 )
 from .config import WalkerConfig, config_from_mapping
+from .gait import METRIC_FIELDS, StepRecord
 
 NS_PER_S = 1_000_000_000
 
@@ -154,7 +154,6 @@ _TOPIC_OF: dict[type, Topic] = {
     WalkerState: WALKER_STATE,
     JointStates: JOINT_STATES,
     HeelStrike: HEEL_STRIKE,
-    GaitMetrics: GAIT_METRICS,
     GaitFailureEvent: GAIT_FAILURE,
 }
 
@@ -174,12 +173,15 @@ def to_fields(msg: Any) -> list[tuple[str, Fields]]:
                 (CONTROLLER_TORQUE.name, _torque_command(msg.t, u))]
     if isinstance(msg, AppliedTorque):
         return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u)))]
-    if isinstance(msg, VirtualGravity):
+    if isinstance(msg, StampedVirtualGravity):
         return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
+    if isinstance(msg, StepRecord):
+        metrics = {"header": {"stamp": time_fields(msg.t), "frame_id": ""}, "step_index": msg.step_index}
+        return [(GAIT_METRICS.name, {**metrics, **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}})]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
-        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
-                        f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, AppliedTorque, VirtualGravity))}")
+        kinds = (*_TOPIC_OF, Command, AppliedTorque, StampedVirtualGravity, StepRecord)
+        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {', '.join(t.__name__ for t in kinds)}")
     out = [(topic.name, _stamped(msg.t, msg))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))

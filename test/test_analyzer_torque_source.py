@@ -8,9 +8,10 @@ from pathlib import Path
 import pytest
 
 from compass_walker.components.analyzer import AnalyzerCore
-from compass_walker.components.messages import AppliedTorque, Command, GaitMetrics, HeelStrike, WalkerState
+from compass_walker.components.messages import AppliedTorque, Command, HeelStrike, WalkerState
 from compass_walker.components.runner import run_lockstep
 from compass_walker.config import load_config
+from compass_walker.gait import StepRecord
 
 PRESET = Path(__file__).resolve().parents[1] / "config" / "uvpdw.yaml"
 CONFIG = load_config(PRESET, {"control_period": 0.004})
@@ -43,7 +44,7 @@ def test_both_sources_give_the_runners_metrics_in_lockstep(run):
     messages, reference = run
     assert _replay(messages, "applied") == reference
     assert _replay(messages, "command") == reference
-    assert all(isinstance(m, GaitMetrics) for m in reference) and len(reference) == STEPS
+    assert all(isinstance(m, StepRecord) for m in reference) and len(reference) == STEPS
 
 
 def test_a_lost_command_does_not_change_the_metrics_of_the_applied_torques(run):

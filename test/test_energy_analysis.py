@@ -2,22 +2,33 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
 from compass_walker import WalkerParams, find_limit_cycle, make_controller, make_model, simulate
-from compass_walker.efficiency import efficiency_bound, specific_resistance, step_metrics
+from compass_walker.components.runner import run_lockstep
+from compass_walker.components.simulator import initial_state
+from compass_walker.config import load_config
+from compass_walker.efficiency import (
+    abs_powers,
+    efficiency_bound,
+    per_weight_and_distance,
+    specific_resistance,
+    step_record,
+)
 from compass_walker.energy import (
     eq40_dissipation,
     heel_strike_dissipation,
     input_power,
     restored_energy,
-    step_starts,
     virtual_energy,
 )
+from compass_walker.impact import heel_strike
 
+PRESET = Path(__file__).resolve().parents[1] / "config" / "uvpdw.yaml"
 TAN = math.tan(0.01)
 
 
@@ -116,44 +127,46 @@ def test_specific_resistance_of_uvpdw_is_tan_phi_and_ctr_exceeds_its_bound(uvpdw
                                                              rel=1e-4)
 
 
-def test_step_metrics_reproduce_the_step_records(uvpdw):
-    model, res = uvpdw
-    tr = res.trajectory
-    starts = step_starts(tr.step)
-    by_index = step_metrics(model, tr.t, tr.x, tr.u, heel_strike_indices=[*starts, len(tr.t)])
-    times = [0.0] + [s.t_start + s.period for s in res.steps]
-    by_time = step_metrics(model, tr.t, tr.x, tr.u, heel_strike_times=times)
-    for metrics in (by_index, by_time):
-        assert [m.step_index for m in metrics] == [0, 1, 2]
-        assert np.max(np.abs(rel_errors(metrics, res.steps))) < 1e-4
+@pytest.mark.parametrize("dt", [0.004, 0.001])
+def test_one_step_descriptor_path_for_the_simulation_and_the_analyzer(dt):
+    """simulate() (exact work quadrature) and the analyzer of the lockstep run (trapezoid on the
+    held torques) report each step through efficiency.step_record: equal descriptors from the
+    impact events, and a specific resistance within the analyzer's O(dt^2) sampling error."""
+    config = load_config(PRESET, {"control_period": dt})
+    model, law = config.build()
+    x0 = initial_state(config)
+    records = simulate(model, law, x0, 3, control_period=dt, record=False).steps
+    analyzed, failure = run_lockstep(config, 3)
+    assert failure is None and [m.step_index for m in analyzed] == [r.step_index for r in records] == [0, 1, 2]
+    exact = ("period", "step_length", "com_advance", "speed", "restored_energy", "heel_strike_loss")
+    err = rel_errors(analyzed, records)
+    np.testing.assert_allclose(err[:, [0, 1, 2, 3, 5, 6]], 0.0, atol=1e-12, err_msg=str(exact))
+    for a, r in zip(analyzed, records):
+        assert (a.x_start, a.x_minus, a.x_plus, a.stance_leg) == (r.x_start, r.x_minus, r.x_plus, r.stance_leg)
+        assert a.ankle_abs_work == r.ankle_abs_work == 0.0  # a free ankle (R > 0): no ankle work
+    # the trapezoid's error is O(dt^2): measured 0.47 dt^2 (1/s^2) relative, at 1 and 4 ms alike
+    np.testing.assert_array_less(np.abs(err[:, 4]), 1.0 * dt ** 2)
+    np.testing.assert_array_less(0.2 * dt ** 2, np.abs(err[:, 4]))
+    np.testing.assert_allclose([a.hip_abs_work / r.hip_abs_work - 1.0 for a, r in zip(analyzed, records)],
+                               err[:, 4], rtol=1e-9)
 
 
-@pytest.mark.parametrize("dt, tol", [(0.01, 1.5e-3), (0.001, 3e-5)])
-def test_step_metrics_sampling_error_of_a_uniform_stream(dt, tol):
-    model, res = run("semicircular", "uvpdw", sample_dt=dt, phi=0.01)
-    t, x, u = stream(res, dt)
-    times = [0.0] + [s.t_start + s.period for s in res.steps]
-    for method in ("trapezoid", "simpson"):
-        err = rel_errors(step_metrics(model, t, x, u, heel_strike_times=times, method=method), res.steps)
-        assert np.max(np.abs(err)) < tol
-        assert np.max(np.abs(err[:, 0])) < 1e-12  # the period is exact from the impact times
-    first = np.searchsorted(t, times)
-    assert np.max(np.abs(rel_errors(step_metrics(model, t, x, u, heel_strike_indices=first), res.steps))) < tol
-    pre = np.array([[np.nan] * 4] + [s.x_minus for s in res.steps])
-    post = np.array([res.steps[0].x_start] + [s.x_plus for s in res.steps])
-    exact = step_metrics(model, t, x, u, heel_strike_times=times, pre_impact_states=pre, post_impact_states=post)
-    err = rel_errors(exact, res.steps)
-    np.testing.assert_allclose(err[:, [1, 6]], 0.0, atol=1e-12)  # step length and loss from the exact x-
-    assert np.max(np.abs(err)) < tol
-
-
-def test_step_metrics_input_errors(uvpdw):
-    model, res = uvpdw
-    tr = res.trajectory
-    with pytest.raises(ValueError, match="exactly one"):
-        step_metrics(model, tr.t, tr.x, tr.u)
-    with pytest.raises(ValueError, match="heel_strike_indices"):
-        step_metrics(model, tr.t, tr.x, tr.u, heel_strike_indices=[0, len(tr.t) + 5])
-    with pytest.raises(ValueError, match="method"):
-        step_metrics(model, tr.t, tr.x, tr.u, heel_strike_indices=[0, 50], method="euler")
-
+def test_step_record_formulas():
+    """speed = dXg / T (Eq. 30), SR = real work / (M g dXg) (Eqs. 28-29; the virtual ankle of a
+    semicircular foot excluded), restored energy = E(T-) - E(0+), the impact's loss (Eq. 39)."""
+    model = make_model("semicircular", WalkerParams(R=0.5))
+    lc = find_limit_cycle(model, make_controller("uvpdw", model, phi=0.01))
+    x_minus = lc.step.x_minus
+    impact = heel_strike(model, x_minus)
+    rec = step_record(model, step_index=4, stance_leg=1, t_start=2.0, x_start=lc.fixed_point, contact_x=3.0,
+                      t_end=2.5, x_minus=x_minus, impact=impact, abs_work=(7.0, 0.25))
+    p = model.params
+    assert (rec.step_index, rec.stance_leg, rec.period, rec.t, rec.contact_x) == (4, 1, 0.5, 2.5, 3.0)
+    assert rec.specific_resistance == pytest.approx(0.25 / (p.M * p.g * rec.com_advance), rel=1e-15)
+    assert rec.speed == pytest.approx(rec.com_advance / 0.5, rel=1e-15)
+    assert rec.restored_energy == pytest.approx(float(model.energy(np.array(x_minus)) - model.energy(lc.fixed_point)),
+                                                rel=1e-12)
+    assert rec.heel_strike_loss == impact.energy_lost > 0.0
+    assert rec.step_length == pytest.approx(lc.step_length, rel=1e-12)
+    assert per_weight_and_distance(model, 1.0, 0.0) == math.inf
+    assert abs_powers(2.0, 3.0, -1.5, 4.0) == (3.0, 4.0)

@@ -73,7 +73,7 @@ def test_pointwise_energy_rate_equals_input_power(gait):
 def test_integrated_energy_change_equals_input_work(gait):
     _, model, _ctrl, res = gait
     for rec in res.steps:
-        tr = res.trajectory.step_slice(rec.index)
+        tr = res.trajectory.step_slice(rec.step_index)
         assert tr.t[0] == pytest.approx(rec.t_start) and tr.t[-1] == pytest.approx(rec.t_start + rec.period)
         assert len(tr.t) > 300 and np.all(np.diff(tr.t) > 0)  # fine, and no impact inside
         dE = tr.energy[-1] - tr.energy[0]

@@ -156,7 +156,7 @@ def test_steps_chain_and_world_frame_bookkeeping(fig8):
     model, ctrl, x0 = fig8
     R = model.params.R
     res = simulate(model, ctrl, x0 + np.array([0.0, 0.0, 0.03, 0.0]), 4, sample_dt=0.01)
-    assert res.walked and [s.index for s in res.steps] == [0, 1, 2, 3]
+    assert res.walked and [s.step_index for s in res.steps] == [0, 1, 2, 3]
     assert [s.stance_leg for s in res.steps] == [0, 1, 0, 1]
     for a, b in zip(res.steps, res.steps[1:]):
         assert b.x_start == a.x_plus and b.t_start == pytest.approx(a.t_start + a.period, abs=1e-15)
@@ -190,7 +190,7 @@ def test_slope_energy_is_continuous_in_the_world_frame(passive):
     # passive: the world-frame energy (slope potential included, not re-zeroed per step frame) is
     # constant within a step and drops by exactly the loss at each impact
     for s in res.steps:
-        assert np.ptp(tr.step_slice(s.index).energy) < 1e-9
+        assert np.ptp(tr.step_slice(s.step_index).energy) < 1e-9
     assert tr.energy[0] - tr.energy[-1] == pytest.approx(sum(s.heel_strike_loss for s in res.steps[:-1]), abs=1e-9)
     # on the cycle the slope gives back per step what the impact takes: M g sin(slope) dXg
     p = model.params

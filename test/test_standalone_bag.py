@@ -16,14 +16,14 @@ from compass_walker.bags.analysis import METRIC_FIELDS, compare, replay
 from compass_walker.components.messages import (
     Command,
     GaitFailureEvent,
-    GaitMetrics,
     HeelStrike,
     JointStates,
-    VirtualGravity,
+    StampedVirtualGravity,
     WalkerState,
 )
 from compass_walker.components.runner import run_lockstep
 from compass_walker.config import load_config
+from compass_walker.gait import StepRecord
 from compass_walker.topics import (
     COMMANDS_LABEL,
     TOPIC_TYPES,
@@ -43,7 +43,7 @@ FALLS = (-0.3, 0.3, 0.4, 0.0)  # too slow: the stance leg stops before mid-stanc
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, list[GaitMetrics]]]:
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, list[StepRecord]]]:
     """Per storage: the runner's bag and the in-process run_lockstep metrics of the same run."""
     config = load_config(PRESET)
     root = tmp_path_factory.mktemp("standalone")
@@ -58,7 +58,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, list
     return out
 
 
-def _assert_metrics_close(actual: list[GaitMetrics], expected: list[GaitMetrics], atol: float) -> None:
+def _assert_metrics_close(actual: list[StepRecord], expected: list[StepRecord], atol: float) -> None:
     assert [m.step_index for m in actual] == [m.step_index for m in expected]
     for a, e in zip(actual, expected):
         for name in ("t", *METRIC_FIELDS):
@@ -106,9 +106,10 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     assert counts["/walker/config"] == 1 and "/walker/gait_failure" not in counts
     assert counts["/walker/heel_strike"] == counts["/analyzer/gait_metrics"] == steps
     assert counts["/clock"] == counts["/walker/state"] == counts["/joint_states"]
-    # one command per state but the last (the run stops after the state completing the last step)
+    # one command per state, the last too (as the ROS controller answers it; the simulator, done, ignores it),
+    # and one applied torque per tick
     assert counts["/controller/torque"] == counts["/controller/commands"] == counts["/analyzer/virtual_gravity"] \
-        == counts["/walker/applied_torque"] == counts["/walker/state"] - 1
+        == counts["/walker/applied_torque"] + 1 == counts["/walker/state"]
     log_time, config_msg = decoded["/walker/config"][0]
     assert log_time == 0
     assert config_from_yaml(config_msg.data) == load_config(PRESET).with_changes(steps=steps)
@@ -121,7 +122,7 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     commanded = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist()) for _, m in decoded["/controller/torque"]]
     applied = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist())
                for _, m in decoded["/walker/applied_torque"]]
-    assert applied == commanded
+    assert applied == commanded[:-1]
     assert decoded["/joint_states"][0][1].name == ["leg0_ankle", "leg1_ankle", "hip"]
 
 
@@ -135,7 +136,7 @@ def test_stamps_and_log_times_are_the_simulation_time(runs: dict) -> None:
         stream = getattr(data, topic.key)
         np.testing.assert_array_equal(stream.stamp_ns, stream.log_time_ns, err_msg=topic.name)
     np.testing.assert_array_equal(data.clock.stamp_ns, data.state.stamp_ns)
-    np.testing.assert_array_equal(data.torques.stamp_ns, data.state.stamp_ns[:-1])  # each answers its state
+    np.testing.assert_array_equal(data.torques.stamp_ns, data.state.stamp_ns)  # each answers its state
     np.testing.assert_array_equal(data.torques.u, data.commands.u)
     np.testing.assert_array_equal(data.heel_strikes.stamp_ns, [stamp_ns(m.t) for m in reference])
     np.testing.assert_array_equal(data.gait_metrics.stamp_ns, data.heel_strikes.stamp_ns)
@@ -176,7 +177,7 @@ def test_a_fall_is_recorded_up_to_the_failure(tmp_path: Path) -> None:
     sent: list[object] = []
     metrics, failure = record_lockstep(tmp_path / "bag", config, 3, observer=sent.append)
     assert metrics == [] and failure is not None and failure.kind == "fell_backward"
-    assert sent[-1] == failure
+    assert not any(isinstance(m, WalkerState) for m in sent[sent.index(failure):])  # nothing walked after it
     data = load(tmp_path / "bag")
     assert data.failures.kind == ("fell_backward",)
     assert data.failures.stamp_ns.tolist() == [stamp_ns(failure.t)]
@@ -204,7 +205,7 @@ def _messages() -> list[object]:
     config = load_config(PRESET)
     sent: list[object] = []
     run_lockstep(config, 1, sink=sent.append)
-    kinds = (WalkerState, JointStates, Command, HeelStrike, VirtualGravity, GaitMetrics)
+    kinds = (WalkerState, JointStates, Command, HeelStrike, StampedVirtualGravity, StepRecord)
     picked = [next(m for m in sent if isinstance(m, kind)) for kind in kinds]
     return [*picked, GaitFailureEvent(1.5, 3, "hip_on_ground", "the hip reached the ground", (0.1, 0.2, 0.3, 0.4))]
 
@@ -215,7 +216,7 @@ def test_to_fields_gives_plain_values_for_every_component_message(tmp_path: Path
     assert topics == {
         "WalkerState": ["/clock", "/walker/state"], "JointStates": ["/joint_states"],
         "Command": ["/controller/commands", "/controller/torque"], "HeelStrike": ["/walker/heel_strike"],
-        "VirtualGravity": ["/analyzer/virtual_gravity"], "GaitMetrics": ["/analyzer/gait_metrics"],
+        "StampedVirtualGravity": ["/analyzer/virtual_gravity"], "StepRecord": ["/analyzer/gait_metrics"],
         "GaitFailureEvent": ["/walker/gait_failure"]}
     with BagWriter(tmp_path / "bag") as writer:  # the writer checks every field against the .msg
         sink = BagSink(writer)

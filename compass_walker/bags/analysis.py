@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from ..components.analyzer import AnalyzerCore
-from ..components.messages import AppliedTorque, Command, GaitMetrics, HeelStrike, WalkerState
+from ..components.messages import AppliedTorque, Command, HeelStrike, WalkerState
 from ..config import WalkerConfig, load_config
+from ..gait import METRIC_FIELDS, StepRecord
 from ..topics import (
     APPLIED_TORQUE,
     CONTROLLER_COMMANDS,
@@ -37,10 +38,6 @@ from .reader import load
 CONFIG_GIVEN = "given"
 """``Replay.config_source`` when the caller passed the config (else the topic name)."""
 
-METRIC_FIELDS = ("period", "step_length", "com_advance", "speed", "specific_resistance",
-                 "restored_energy", "heel_strike_loss")
-"""The float fields of GaitMetrics compared by :func:`compare`."""
-
 
 @dataclass(frozen=True)
 class Replay:
@@ -54,7 +51,7 @@ class Replay:
     torque_topic: str
     torque_stamp_ns: np.ndarray
     torques: np.ndarray
-    metrics: list[GaitMetrics]
+    metrics: list[StepRecord]
 
 
 @dataclass(frozen=True)
@@ -84,21 +81,24 @@ def bag_config(data: BagData) -> WalkerConfig:
         raise BagContentError(data.path, f"its {WALKER_CONFIG.name} is not a valid configuration: {exc}") from exc
 
 
-def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray]:
-    """(topic used, stamps (N,) of the ticks held over / states answered, torques (N, 2)).
+def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+    """(topic used, stamps (N,) of the ticks held over / states answered, their log times (N,),
+    torques (N, 2)).
 
     ``/walker/applied_torque`` if it has messages; else ``/controller/torque``; else
     ``/controller/commands``, each command aligned to the last ``/walker/state`` whose log time
     is not later than its own (commands logged before any state are dropped).
     """
     if len(data.applied_torques):
-        return APPLIED_TORQUE.name, data.applied_torques.stamp_ns, data.applied_torques.u
+        stream = data.applied_torques
+        return APPLIED_TORQUE.name, stream.stamp_ns, stream.log_time_ns, stream.u
     if len(data.torques):
-        return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.u
+        return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.log_time_ns, data.torques.u
     if len(data.commands):
         answered = np.searchsorted(data.state.log_time_ns, data.commands.log_time_ns, side="right") - 1
         keep = answered >= 0
-        return CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.u[keep]
+        return (CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.log_time_ns[keep],
+                data.commands.u[keep])
     raise BagContentError(data.path, f"holds no torques ({APPLIED_TORQUE.name}, {CONTROLLER_TORQUE.name} or "
                                      f"{CONTROLLER_COMMANDS.name})")
 
@@ -110,11 +110,13 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
     st, hs = data.state, data.heel_strikes
     if not len(st):
         raise BagContentError(data.path, f"holds no {WALKER_STATE.name} messages: nothing to analyse")
-    topic, torque_ns, u = torque_samples(data)
-    # at equal stamps the lockstep loop sends a heel strike (ending a tick), then the state, then its torque
-    events = sorted([(t, 0, i) for i, t in enumerate(hs.stamp_ns.tolist())]
-                    + [(t, 1, i) for i, t in enumerate(st.stamp_ns.tolist())]
-                    + [(t, 2, i) for i, t in enumerate(torque_ns.tolist())])
+    topic, torque_ns, torque_log_ns, u = torque_samples(data)
+    # in log-time order (as received: a bag spanning a simulator reset keeps its runs apart, see
+    # AnalyzerCore); at equal times the lockstep loop sends a heel strike (ending a tick), then the
+    # state, then its torque
+    events = sorted([(log, 0, i, t) for i, (log, t) in enumerate(zip(hs.log_time_ns.tolist(), hs.stamp_ns.tolist()))]
+                    + [(log, 1, i, t) for i, (log, t) in enumerate(zip(st.log_time_ns.tolist(), st.stamp_ns.tolist()))]
+                    + [(log, 2, i, t) for i, (log, t) in enumerate(zip(torque_log_ns.tolist(), torque_ns.tolist()))])
     state_rows = list(zip(st.step_index.tolist(), st.stance_leg.tolist(), st.x.tolist(), st.com.tolist(),
                           st.com_velocity.tolist(), st.contact_x.tolist(), st.energy.tolist()))
     strike_rows = list(zip(hs.step_index.tolist(), hs.previous_stance_leg.tolist(), hs.new_stance_leg.tolist(),
@@ -123,7 +125,7 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
     torques = u.tolist()
     applied = topic == APPLIED_TORQUE.name
     analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
-    for t_ns, kind, i in events:
+    for _, kind, i, t_ns in events:
         t = seconds(t_ns)
         if kind == 0:
             step, prev, new, pre, post, contact, lost = strike_rows[i]
@@ -139,7 +141,7 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
 
 
 def analyze(path: str | os.PathLike[str], config: WalkerConfig | str | os.PathLike[str] | None = None
-            ) -> list[GaitMetrics]:
+            ) -> list[StepRecord]:
     """The per-step gait metrics of the bag at ``path``, recomputed from its raw streams.
 
     ``config``: a :class:`WalkerConfig` or a params YAML path; default the bag's ``/walker/config``.
@@ -157,7 +159,7 @@ def _difference(a: float, b: float) -> float:
     return d if math.isfinite(d) else math.inf
 
 
-def compare(metrics: list[GaitMetrics], recorded: GaitMetricsStream) -> Comparison | None:
+def compare(metrics: list[StepRecord], recorded: GaitMetricsStream) -> Comparison | None:
     """Max difference between recomputed ``metrics`` and the recorded ones; None if none recorded."""
     if not len(recorded):
         return None

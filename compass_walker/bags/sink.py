@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import os
 
-from ..components.messages import GaitFailureEvent, GaitMetrics
+from ..components.messages import GaitFailureEvent
 from ..components.runner import Message, Sink, run_lockstep
 from ..config import WalkerConfig
+from ..gait import StepRecord
 from ..topics import WALKER_CONFIG, config_fields, stamp_ns, to_fields
 from .writer import BagWriter
 
@@ -25,7 +26,7 @@ class BagSink:
 
 def record_lockstep(path: str | os.PathLike[str], config: WalkerConfig, steps: int, storage: str = "mcap",
                     version: int | None = None, observer: Sink | None = None
-                    ) -> tuple[list[GaitMetrics], GaitFailureEvent | None]:
+                    ) -> tuple[list[StepRecord], GaitFailureEvent | None]:
     """:func:`~compass_walker.components.runner.run_lockstep` for ``steps`` steps, recorded into a new bag.
 
     ``/walker/config`` comes first (at t = 0) with ``config`` and ``steps``, so the bag says how to

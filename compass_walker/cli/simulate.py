@@ -73,7 +73,7 @@ def print_failure(failure: GaitFailure | GaitFailureEvent) -> None:
 
 
 def _rows(result) -> list[tuple]:
-    return [(s.index, s.t_start, s.period, s.step_length, s.com_advance, s.speed, s.specific_resistance,
+    return [(s.step_index, s.t_start, s.period, s.step_length, s.com_advance, s.speed, s.specific_resistance,
              s.restored_energy, s.heel_strike_loss, s.x_plus[0], s.x_plus[2], s.x_plus[3]) for s in result.steps]
 
 

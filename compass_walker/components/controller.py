@@ -1,13 +1,15 @@
 """Controller component: the configured law evaluated on state messages; validated runtime changes."""
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from ..config import WalkerConfig, config_from_mapping
 from ..controllers import ControllerSingularity
-from .messages import Command, GaitFailureEvent, WalkerState
+from .messages import Command, GaitFailureEvent, Notice, WalkerState
+from .validation import state_problem
 
 RUNTIME_PARAMETERS = ("law", "phi", "mu", "max_ankle_torque", "max_hip_torque")
 """Parameters that may change mid-run; they take effect at the next heel strike."""
@@ -15,8 +17,19 @@ RUNTIME_PARAMETERS = ("law", "phi", "mu", "max_ankle_torque", "max_hip_torque")
 
 @dataclass(frozen=True)
 class CommandResult:
-    command: Command
+    """The answer to one state: its command, or the failure report instead (the law is singular
+    there), or neither and a notice (the state was refused)."""
+
+    command: Command | None
     failure: GaitFailureEvent | None = None
+    notice: Notice | None = None
+
+    @property
+    def messages(self) -> list[Command | GaitFailureEvent]:
+        """What the controller publishes: the failure if any, else the command (if any)."""
+        if self.failure is not None:
+            return [self.failure]
+        return [self.command] if self.command is not None else []
 
 
 class ControllerCore:
@@ -34,23 +47,27 @@ class ControllerCore:
         self.model, self.law, self._fn = model, law, law.bind(model)
 
     def propose(self, changes: Mapping[str, Any]) -> str | None:
-        """Validate a parameter change; returns None if accepted (scheduled), else the reason."""
+        """Validate a parameter change; returns None if accepted (scheduled), else the reason,
+        which names the change ('phi = 0.5 rejected: ...')."""
+        shown = ", ".join(f"{name} = {value!r}" for name, value in changes.items())
         bad = [k for k in changes if k not in RUNTIME_PARAMETERS]
         if bad:
-            return f"{', '.join(bad)} cannot change at run time (read-only); restart the node to change it"
+            return (f"{shown} rejected: {', '.join(bad)} cannot change at run time (read-only); restart the node "
+                    "to change it")
         try:
             new = config_from_mapping(changes, self._pending or self.config)
         except (ValueError, TypeError) as exc:
-            return str(exc)
+            return f"{shown} rejected: {exc}"
         self._pending = new
         return None
 
-    @property
-    def pending(self) -> WalkerConfig | None:
-        return self._pending
-
     def command(self, state: WalkerState) -> CommandResult:
-        """Torques for ``state``; applies a pending change when a new step has begun."""
+        """Torques for ``state``; applies a pending change when a new step has begun. A state that is
+        not finite is refused (no command); a law giving non-finite torques is reported as a failure."""
+        problem = state_problem(state)
+        if problem is not None:
+            return CommandResult(None, notice=Notice(
+                "warning", "state", f"ignored /walker/state stamped t = {state.t:.9f} s: {problem}; no command"))
         if self._pending is not None and self._step_index is not None and state.step_index != self._step_index:
             self.config, self._pending = self._pending, None
             self._bind()
@@ -59,5 +76,10 @@ class ControllerCore:
             u = self._fn(*state.state)
         except ControllerSingularity as exc:
             failure = GaitFailureEvent(state.t, state.step_index, "singularity", str(exc), state.state)
-            return CommandResult(Command(state.t, (0.0, 0.0)), failure)
-        return CommandResult(Command(state.t, (float(u[0]), float(u[1]))))
+            return CommandResult(None, failure)
+        u = (float(u[0]), float(u[1]))
+        if not all(math.isfinite(v) for v in u):
+            failure = GaitFailureEvent(state.t, state.step_index, "singularity",
+                                       f"the law gave non-finite torques {list(u)}", state.state)
+            return CommandResult(None, failure)
+        return CommandResult(Command(state.t, u))

@@ -1,5 +1,6 @@
 """Plain dataclasses mirroring msg_defs/msg/*.msg (field names and units as there); ``t`` is the
-simulation time stamp (s)."""
+simulation time stamp (s). A step's ``GaitMetrics.msg`` is a :class:`~compass_walker.gait.StepRecord`
+(stamp ``t``); a :class:`Notice` is what a component has to say to the log."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -35,19 +36,6 @@ class HeelStrike:
 
 
 @dataclass(frozen=True)
-class GaitMetrics:
-    t: float
-    step_index: int
-    period: float
-    step_length: float
-    com_advance: float
-    speed: float
-    specific_resistance: float
-    restored_energy: float
-    heel_strike_loss: float
-
-
-@dataclass(frozen=True)
 class GaitFailureEvent:
     t: float
     step_index: int
@@ -77,7 +65,7 @@ class AppliedTorque:
 
 
 @dataclass(frozen=True)
-class VirtualGravity:
+class StampedVirtualGravity:
     """One generalised-virtual-gravity sample (VirtualGravity.msg) for the state and torque at ``t``."""
 
     t: float
@@ -94,3 +82,31 @@ class JointStates:
     position: tuple[float, ...]
     velocity: tuple[float, ...]
     effort: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Notice:
+    """A line for the log: ``level`` 'info', 'warning' or 'error'; ``key`` names the case, so that
+    an adapter reports each case at most once per throttle period (:class:`Throttle`)."""
+
+    level: str
+    key: str
+    text: str
+
+
+class Throttle:
+    """Admits a case (a key) at most once per ``period`` s of the caller's clock (``now``, s), and
+    counts what it held back."""
+
+    def __init__(self, period: float) -> None:
+        self.period = period
+        self._last: dict = {}
+
+    def admit(self, key, now: float) -> tuple[bool, int]:
+        """(report it?, how many reports of this key were held back since the last one)."""
+        last, held = self._last.get(key, (None, 0))
+        if last is not None and now - last < self.period:
+            self._last[key] = (last, held + 1)
+            return False, held + 1
+        self._last[key] = (now, 0)
+        return True, held

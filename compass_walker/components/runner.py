@@ -1,76 +1,76 @@
-"""Standalone lockstep run: the simulator, controller and analyzer components wired in one loop,
-exactly as the ROS nodes wire them over topics (same ticks, same held torques)."""
+"""Standalone lockstep run: the simulator protocol, controller and analyzer components wired in one
+process exactly as the ROS nodes wire them over topics (same subscriptions, same ticks, same held
+torques): a message goes to the sink and to the components that subscribe to its topic, in the
+order it was sent."""
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Sequence
 
 from ..config import WalkerConfig
+from ..gait import StepRecord
+from ..topics import stamp_ns
 from .analyzer import AnalyzerCore
 from .controller import ControllerCore
 from .messages import (
     AppliedTorque,
     Command,
     GaitFailureEvent,
-    GaitMetrics,
     HeelStrike,
     JointStates,
-    VirtualGravity,
+    Notice,
+    StampedVirtualGravity,
     WalkerState,
 )
-from .simulator import SimulatorCore
+from .protocol import SimulatorProtocol
 
-Message = (WalkerState | JointStates | Command | AppliedTorque | HeelStrike | GaitMetrics | GaitFailureEvent
-           | VirtualGravity)
+Message = (WalkerState | JointStates | Command | AppliedTorque | HeelStrike | StepRecord | GaitFailureEvent
+           | StampedVirtualGravity)
 Sink = Callable[[Message], None]
 
 
 def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
-                 x0: Sequence[float] | None = None) -> tuple[list[GaitMetrics], GaitFailureEvent | None]:
+                 x0: Sequence[float] | None = None) -> tuple[list[StepRecord], GaitFailureEvent | None]:
     """Walk ``steps`` heel strikes; every message the ROS suite would publish goes to ``sink``.
 
-    Returns the analyzer's per-step metrics and the failure, if the walker fell.
+    Returns the analyzer's per-step records and the failure, if the walker fell (or the law
+    reached a singular point).
     """
-    if not isinstance(steps, int) or steps < 1:
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
-    sim, ctl, ana = SimulatorCore(config, x0), ControllerCore(config), AnalyzerCore(config)
+    sim = SimulatorProtocol(config, x0, steps=steps)
+    ctl, ana = ControllerCore(config), AnalyzerCore(config)
     emit = sink or (lambda msg: None)
-    state = sim.state()
-    metrics: list[GaitMetrics] = []
-    failure = None
-    while len(metrics) < steps:
-        emit(state)
-        emit(sim.joint_states())
-        metrics += _emit_all(emit, ana.on_state(state))
-        result = ctl.command(state)
-        emit(result.command)
-        metrics += _emit_all(emit, ana.on_command(result.command))
-        if result.failure is not None:
-            failure = result.failure
-            emit(failure)
-            break
-        tick = sim.tick(result.command)
-        if tick.applied is not None:
-            emit(tick.applied)
-            metrics += _emit_all(emit, ana.on_applied(tick.applied))
-        for h in tick.heel_strikes:
-            emit(h)
-            metrics += _emit_all(emit, ana.on_heel_strike(h))
-        state = tick.state
-        if tick.failure is not None:
-            failure = tick.failure
-            emit(state)
-            emit(sim.joint_states())
-            emit(failure)
-            break
-    if failure is None:  # the state after the last impact completes the last step's samples
-        emit(state)
-        emit(sim.joint_states())
-        metrics += _emit_all(emit, ana.on_state(state))
-    return metrics, failure
+    failure: GaitFailureEvent | None = None
+    now = 0.0  # no pacing, no timeout: the loop never waits
+    queue: deque = deque(sim.start(now))
+    while queue:
+        msg = queue.popleft()
+        if isinstance(msg, Notice):
+            continue
+        emit(msg)
+        if isinstance(msg, WalkerState):  # controller and analyzer
+            for item in ana.on_state(msg):
+                _forward(emit, item)
+            answer = ctl.command(msg)
+            queue.extend(answer.messages)
+        elif isinstance(msg, Command):  # analyzer and simulator
+            for item in ana.on_command(msg):
+                _forward(emit, item)
+            queue.extend(sim.on_torque(stamp_ns(msg.t), msg.u, now))
+        elif isinstance(msg, AppliedTorque):
+            for item in ana.on_applied(msg):
+                _forward(emit, item)
+        elif isinstance(msg, HeelStrike):
+            for item in ana.on_heel_strike(msg):
+                _forward(emit, item)
+        elif isinstance(msg, GaitFailureEvent):  # the simulator's own, or the controller's report
+            failure = failure or msg
+            queue.extend(sim.on_failure(stamp_ns(msg.t), msg.kind, msg.reason))
+    return ana.metrics, failure
 
 
-def _emit_all(emit: Sink, items: list) -> list[GaitMetrics]:
-    """Send the analyzer's outputs on; return its gait metrics."""
-    for item in items:
-        emit(item)
-    return [m for m in items if isinstance(m, GaitMetrics)]
+def _forward(emit: Sink, item: object) -> None:
+    """Send an analyzer output on (its notices are for a log; this loop keeps none)."""
+    if not isinstance(item, Notice):
+        emit(item)  # type: ignore[arg-type]

@@ -6,10 +6,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from ..config import WalkerConfig
+from ..gait import FailureKind, GaitFailure
 from ..limit_cycle import DEFAULT_GUESSES, NoGaitFound, find_limit_cycle
 from ..simulation import HybridStepper
 from .joint_states import JOINT_NAMES, joint_state
 from .messages import AppliedTorque, Command, GaitFailureEvent, HeelStrike, JointStates, WalkerState
+from .validation import off_tick, validate_command
 
 
 @dataclass
@@ -32,19 +34,6 @@ def initial_state(config: WalkerConfig) -> tuple[float, float, float, float]:
         return tuple(float(v) for v in find_limit_cycle(model, law).fixed_point)  # type: ignore[return-value]
     except NoGaitFound:
         return DEFAULT_GUESSES[0]
-
-
-def validate_command(u: Sequence[float]) -> tuple[float, float]:
-    """A torque command must be two finite numbers [ankle, hip]; raises ValueError otherwise."""
-    try:
-        values = [float(v) for v in u]
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"command must be 2 numbers [ankle u1, hip u2] (got {u!r})") from exc
-    if len(values) != 2:
-        raise ValueError(f"command must have 2 elements [ankle u1, hip u2] (got {len(values)})")
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f"command torques must be finite (got {values})")
-    return values[0], values[1]
 
 
 def ticks(n: int) -> str:
@@ -71,12 +60,16 @@ class LatestCommand:
     def offer(self, t_ns: int, u: tuple[float, float], now_ns: int) -> bool:
         """A stamped command at simulation time ``now_ns``; False if older than the held one.
 
-        Raises ValueError for a stamp ahead of the simulation (no state of that time exists)."""
+        Raises ValueError for a stamp ahead of the simulation or off its tick grid (no state of
+        that time exists)."""
         if t_ns > now_ns:
             raise ValueError(f"stamped t = {t_ns / 1e9:.9f} s, ahead of the simulation "
                              f"(t = {now_ns / 1e9:.9f} s)")
         if self.t_ns is not None and t_ns < self.t_ns:
             return False
+        if off_tick(t_ns, self.dt_ns):
+            raise ValueError(f"stamped t = {t_ns / 1e9:.9f} s, not a tick of the simulation "
+                             f"(control period {self.dt_ns / 1e9:g} s)")
         self.u, self.t_ns, self.unstamped = u, t_ns, False
         return True
 
@@ -157,9 +150,15 @@ class SimulatorCore:
         self.held = u
         applied = AppliedTorque(self.t, u)
         strikes = []
-        for rec in st.advance((self.tick_index + 1) * self.dt, u):
+        try:
+            records = st.advance((self.tick_index + 1) * self.dt, u)
+        except (ValueError, ArithmeticError) as exc:  # e.g. sin(inf) inside a trial step of a wild torque
+            records = []
+            st.failure = GaitFailure(FailureKind.NONFINITE_STATE, st.t, st.step_index,
+                                     f"the integration broke down holding {list(u)} N m: {exc}", st.x)
+        for rec in records:
             contact = rec.contact_x + rec.step_length  # the new stance contact point
-            strikes.append(HeelStrike(rec.t_start + rec.period, rec.index, rec.stance_leg, 1 - rec.stance_leg,
+            strikes.append(HeelStrike(rec.t, rec.step_index, rec.stance_leg, 1 - rec.stance_leg,
                                       rec.x_minus, rec.x_plus, contact, rec.heel_strike_loss))
         self.tick_index += 1
         failure = GaitFailureEvent.from_failure(st.failure) if st.failure is not None else None

@@ -20,22 +20,22 @@ simulator held: the work of each step), ``/controller/torque`` (the law's: the
 virtual gravity of each state) and ``/walker/heel_strike`` (in any order across
 topics), and publishes ``/analyzer/virtual_gravity`` (one sample per state with
 its command) and ``/analyzer/gait_metrics`` (one per completed step, once every
-tick of it has its applied torque; logged as one line).
-A state whose time is earlier than the previous one (a simulator reset)
-starts a new analysis.  Joining a run after its start, the step already
-under way is not reported (its beginning was missed).
+tick of it has its applied torque; logged as one line).  A simulator reset
+(time back to 0) starts a new analysis; joining a run after its start, the step
+already under way is not reported; malformed messages are ignored with a
+warning (each case at most once a second).  All of that is AnalyzerCore's.
 """
 
 from compass_walker.components.analyzer import AnalyzerCore
-from compass_walker.components.messages import AppliedTorque, Command, GaitMetrics
-from compass_walker.components.simulator import validate_command
+from compass_walker.components.messages import AppliedTorque, Command
+from compass_walker.gait import StepRecord
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
 from compass_walker.topics import VIRTUAL_GRAVITY
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from . import params, spin
-from .convert import command_from_msg, heel_strike_from_msg, Outputs, qos, StateGate
+from .convert import command_from_msg, heel_strike_from_msg, Outputs, qos, Reporter, StateGate
 from .convert import state_from_msg, topic_class
 
 NOTE = 'the analysis uses the model and physical parameters only'
@@ -50,8 +50,9 @@ class AnalyzerNode(Node):
         params.declare(self, params.CONFIG_NAMES + ('wait_for_publishers',),
                        notes={name: NOTE for name in ('law', 'phi', 'mu')})
         self.config = params.walker_config(self, params.CONFIG_NAMES)
+        self.core = AnalyzerCore(self.config)
+        self.report = Reporter(self)
         self.out = Outputs(self, (VIRTUAL_GRAVITY, GAIT_METRICS))
-        self._new_analysis(None)
         needed = [(topic, self.create_subscription(topic_class(topic), topic, callback,
                                                    qos(topic)))
                   for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
@@ -80,60 +81,28 @@ class AnalyzerNode(Node):
         elif self._waiting != (step, 'warned'):
             self._waiting = (step, missing[0])
 
-    def _new_analysis(self, first_state):
-        self.core = AnalyzerCore(self.config)
-        self.last_t = None
-        self.partial_step = None
-        if first_state is not None:
-            self.get_logger().info(
-                f'time went back to t = {first_state.t:g} s (simulator reset): new analysis')
-
-    def _emit(self, outputs):
+    def _send(self, outputs):
         for item in outputs:
-            if isinstance(item, GaitMetrics):
-                if item.step_index == self.partial_step:
-                    continue
+            if isinstance(item, StepRecord):
                 self.get_logger().info(
                     f'step {item.step_index}: period {item.period:.6f} s, '
                     f'speed {item.speed:.6f} m/s, SR {item.specific_resistance:.6g}, '
                     f'step length {item.step_length:.6f} m, '
                     f'restored {item.restored_energy:.6g} J, '
                     f'heel-strike loss {item.heel_strike_loss:.6g} J')
-            self.out.publish(item)
+        self.out.send(outputs, self.report)
 
     def _on_state(self, msg):
-        state = state_from_msg(msg)
-        if self.last_t is not None and state.t < self.last_t - 1e-9:
-            self._new_analysis(state)
-        if self.last_t is None and state.t > 0.0:
-            self.partial_step = state.step_index
-            self.get_logger().warning(
-                f'joined the run at t = {state.t:.6f} s: step {state.step_index} started '
-                'before, its metrics are not reported')
-        self.last_t = state.t if self.last_t is None else max(self.last_t, state.t)
-        self._emit(self.core.on_state(state))
-
-    def _validated(self, topic, msg, kind):
-        torque = command_from_msg(msg, kind)
-        try:
-            validate_command(torque.u)
-        except ValueError as exc:
-            self.get_logger().warning(f'ignored {topic} stamped t = {torque.t:.9f} s: {exc}')
-            return None
-        return torque
+        self._send(self.core.on_state(state_from_msg(msg)))
 
     def _on_torque(self, msg):
-        command = self._validated(CONTROLLER_TORQUE.name, msg, Command)
-        if command is not None:
-            self._emit(self.core.on_command(command))
+        self._send(self.core.on_command(command_from_msg(msg, Command)))
 
     def _on_applied(self, msg):
-        applied = self._validated(APPLIED_TORQUE.name, msg, AppliedTorque)
-        if applied is not None:
-            self._emit(self.core.on_applied(applied))
+        self._send(self.core.on_applied(command_from_msg(msg, AppliedTorque)))
 
     def _on_heel_strike(self, msg):
-        self._emit(self.core.on_heel_strike(heel_strike_from_msg(msg)))
+        self._send(self.core.on_heel_strike(heel_strike_from_msg(msg)))
 
 
 def main(args=None):

@@ -19,7 +19,8 @@ For every state it publishes the torques on ``/controller/torque``
 (TorqueCommand, stamped with the state's stamp: the lockstep answer) and on
 ``/controller/commands`` (Float64MultiArray [stance_ankle u1, hip u2]).  At a
 singular point of the law it publishes a GaitFailure (kind ``singularity``)
-instead of torques.  ``law``, ``phi``, ``mu``, ``max_ankle_torque`` and
+instead of torques; a state that is not finite gets no answer (a warning,
+at most once a second).  ``law``, ``phi``, ``mu``, ``max_ankle_torque`` and
 ``max_hip_torque`` may be set at run time (``ros2 param set``): a change is
 validated at once (rejected with the reason; the old value stays) and takes
 effect at the next heel strike.
@@ -32,7 +33,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
 from . import params, spin
-from .convert import Outputs, qos, state_from_msg, topic_class
+from .convert import Outputs, qos, Reporter, state_from_msg, topic_class
 
 NOTES = dict.fromkeys(RUNTIME_PARAMETERS, 'a change takes effect at the next heel strike')
 
@@ -45,6 +46,7 @@ class ControllerNode(Node):
         params.declare(self, params.CONFIG_NAMES, runtime=RUNTIME_PARAMETERS, notes=NOTES)
         self.core = ControllerCore(params.walker_config(self, params.CONFIG_NAMES))
         self.out = Outputs(self, (CONTROLLER_TORQUE, CONTROLLER_COMMANDS, GAIT_FAILURE))
+        self.report = Reporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.name,
                                  self._on_state, qos(WALKER_STATE.name))
@@ -65,6 +67,8 @@ class ControllerNode(Node):
             self.get_logger().info(
                 f'heel strike: step {state.step_index} (t = {state.t:.6f} s) runs with '
                 f'{changed or "unchanged parameters"}')
+        if result.notice is not None:
+            self.report(result.notice)
         if result.failure is not None:
             failure = result.failure
             if self._failed_at != failure.t:
@@ -75,18 +79,17 @@ class ControllerNode(Node):
             self.out.publish(failure)
             return
         self._failed_at = None
-        self.out.publish(result.command)
+        self.out.send(result.messages, self.report)
 
     def _on_set_parameters(self, parameters):
         changes = {p.name: p.value for p in parameters if p.name in RUNTIME_PARAMETERS}
         if not changes:
             return SetParametersResult(successful=True)
         reason = self.core.propose(changes)
-        shown = ', '.join(f'{name} = {value!r}' for name, value in changes.items())
         if reason is not None:
-            reason = f'{shown} rejected: {reason}'
             self.get_logger().error(reason)
             return SetParametersResult(successful=False, reason=reason)
+        shown = ', '.join(f'{name} = {value!r}' for name, value in changes.items())
         self.get_logger().info(f'{shown} accepted; takes effect at the next heel strike')
         return SetParametersResult(successful=True)
 

@@ -25,8 +25,9 @@ controller and the analyzer consume back into component dataclasses, with
 
 import importlib
 import re
+import time
 
-from compass_walker.components.messages import Command, HeelStrike, WalkerState
+from compass_walker.components.messages import Command, HeelStrike, Notice, Throttle, WalkerState
 from compass_walker.topics import NS_PER_S, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -44,6 +45,9 @@ STREAM_QOS = QoSProfile(
 LATCHED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+THROTTLE_PERIOD = 1.0
+"""s: a case of warning or rejection is logged at most this often (with the count held back)."""
 
 _TOPIC = {topic.name: topic for topic in TOPICS}
 _SEQUENCE = re.compile(r'^sequence<(\w+)/(\w+)(?:, \d+)?>$')
@@ -87,12 +91,6 @@ def fill(msg, fields):
     return msg
 
 
-def to_messages(component_msg):
-    """Return ``[(topic, rclpy message), ...]`` for a component message, in publishing order."""
-    return [(topic, fill(topic_class(topic)(), fields))
-            for topic, fields in to_fields(component_msg)]
-
-
 class Outputs:
     """Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs."""
 
@@ -109,9 +107,37 @@ class Outputs:
             if publisher is not None:
                 publisher.publish(fill(topic_class(topic)(), fields))
 
+    def send(self, items, report):
+        """Publish the component messages of ``items``; hand its Notices to ``report``."""
+        for item in items:
+            if isinstance(item, Notice):
+                report(item)
+            else:
+                self.publish(item)
+
     def publish_fields(self, topic, fields):
         """Publish ``fields`` (already in message form) on ``topic``."""
         self.publishers[topic].publish(fill(topic_class(topic)(), fields))
+
+
+class Reporter:
+    """Log the Notices of a node's components, each case (key) at most once per ``period`` s."""
+
+    def __init__(self, node, period=THROTTLE_PERIOD):
+        self.node, self.throttle = node, Throttle(period)
+
+    def __call__(self, notice):
+        admitted, held = self.throttle.admit(notice.key, time.monotonic())
+        if not admitted:
+            return
+        text = notice.text + (f' ({held} more since the last report)' if held else '')
+        logger = self.node.get_logger()  # one call site per severity: rclpy requires it
+        if notice.level == 'error':
+            logger.error(text)
+        elif notice.level == 'warning':
+            logger.warning(text)
+        else:
+            logger.info(text)
 
 
 def matched_publishers(node, subscription, topic):

@@ -18,15 +18,22 @@ Runtime parameters of the controller node, set through its parameter services.
 ``phi`` goes from 0.01 to 0.02 during step 0 (the simulator paused for it,
 so the step is known): the change applies at the next heel strike and the
 gait converges to the phi = 0.02 limit cycle.  Bad values are rejected with
-their reason, the old values stay, and the run goes on unharmed.
+their reason, the old values stay, and the run goes on unharmed.  Random
+parameter sets on all three nodes: each accepted or rejected with
+a reason, no node dies.
 """
 
 import math
+import random
 
 import compass_walker
+from compass_walker.components.controller import RUNTIME_PARAMETERS
+from compass_walker.components.runner import run_lockstep
+from compass_walker.ros.params import SPECS
 from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, WALKER_STATE
+import pytest
 from std_srvs.srv import Trigger
-from walker_suite import call_service, Collector, config, limit_cycle_errors
+from walker_suite import as_dicts, call_service, Collector, config, limit_cycle_errors
 from walker_suite import max_relative_difference, run_with_change, SAME_RUN_RTOL
 from walker_suite import SAMPLING_BOUND, spin_for, start_suite, wait_for_metrics
 
@@ -100,3 +107,79 @@ def test_phi_change_mid_run_converges_and_bad_values_are_rejected(
     # the two gaits are far apart compared with that bound
     assert abs(after.period - before.period) > 0.05 * before.period
     assert abs(after.speed - before.speed) > 0.05 * before.speed
+
+
+NODES = ('controller', 'simulator', 'analyzer')
+NAMES = tuple(SPECS) + ('use_sim_time', 'no_such_parameter')
+WORDS = ('uvpdw', 'vpdw', 'passive', 'ctr', 'virtual_ankle', 'flat', 'mcap', '', 'x' * 300)
+SPECIAL = (math.nan, math.inf, -math.inf, 0.0, -0.0, 1e-300, -1e300, 5e-324, 2.0 ** 63)
+
+
+def _random_value(rng):
+    """One value of a random parameter type (the ROS env has no hypothesis: a seeded generator)."""
+    kind = rng.randrange(6)
+    if kind == 0:
+        return rng.choice(SPECIAL) if rng.random() < 0.5 else rng.uniform(-1e3, 1e3)
+    if kind == 1:
+        return rng.choice((0, 1, -1, 2 ** 31, -(2 ** 63), 2 ** 63 - 1, rng.randrange(-99, 99)))
+    if kind == 2:
+        return rng.random() < 0.5
+    if kind == 3:
+        return rng.choice(WORDS)
+    if kind == 4:
+        return [rng.choice(SPECIAL + (0.1, -0.3)) for _ in range(rng.randrange(1, 6))]
+    return [rng.choice(WORDS[:-1]) or 'a' for _ in range(rng.randrange(1, 3))]
+
+
+def _barrage(seed, count=40):
+    """``count`` random (node, {parameter: value}) sets."""
+    rng = random.Random(seed)
+    return [(rng.choice(NODES),
+             {rng.choice(NAMES): _random_value(rng) for _ in range(rng.randrange(1, 5))})
+            for _ in range(count)]
+
+
+@pytest.mark.parametrize('seed', [11])
+def test_random_parameter_sets_are_accepted_or_rejected_with_a_reason(
+        start_node, ros_node, param_client, seed):
+    """
+    Forty random parameter sets on the three nodes' parameter services, mid-run.
+
+    Every rejection has a reason, every node stays up, and once the runtime parameters are
+    set back the run is an undisturbed run.
+    """
+    steps = 3
+    collector = Collector(ros_node, GAIT_METRICS.name, GAIT_FAILURE.name, WALKER_STATE.name)
+    procs = start_suite(start_node, {'control_period': DT, 'steps': steps}, own_subscribers=1,
+                        collector=collector, ros_node=ros_node)
+    clients = {name: param_client(name, timeout=20) for name in NODES}
+    ros_node.spin_until(lambda: collector[WALKER_STATE.name], 30, 'the first state')
+    assert call_service(ros_node, Trigger, '/simulator/pause').success
+    restore = {
+        'controller': clients['controller'].get(*RUNTIME_PARAMETERS),
+        'simulator': clients['simulator'].get('real_time_factor', 'lockstep_timeout'),
+    }
+    outcomes = {'accepted': 0, 'rejected': 0}
+    for name, changes in _barrage(seed):
+        for parameter, (successful, reason) in clients[name].set_values(**changes).items():
+            outcomes['accepted' if successful else 'rejected'] += 1
+            if not successful:  # rclpy's own type check does not name it: the result does
+                assert reason, (name, parameter, changes)
+        for node, proc in procs.items():
+            assert proc.running(), f'{node} died after {name} {changes}:\n{proc.log()}'
+    print('random parameter sets:', outcomes)
+    for name, values in restore.items():
+        assert all(ok for ok, _ in clients[name].set_values(**values).values()), values
+        assert clients[name].get(*values) == values
+    for client in clients.values():
+        client.set_values(use_sim_time=False)
+    assert call_service(ros_node, Trigger, '/simulator/resume').success
+
+    ours = wait_for_metrics(ros_node, collector, steps, procs)
+    assert not collector[GAIT_FAILURE.name]
+    reference, failure = run_lockstep(config(DT), steps)
+    assert failure is None
+    worst = max_relative_difference(ours, as_dicts(reference))
+    assert worst[0] <= SAME_RUN_RTOL, worst
+    for name, proc in procs.items():
+        assert proc.stop() == 0, (name, proc.log())
