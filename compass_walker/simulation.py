@@ -8,8 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .controllers import Controller, ControllerSingularity, TorqueFn
-from .efficiency import abs_powers, step_record
+from .efficiency import step_record
 from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
 from .impact import heel_strike
 from .integrator import initial_step, stepper
@@ -26,20 +27,25 @@ class Tolerances:
     rtol: float = 1e-9
     atol: float = 1e-11
     max_step_time: float = 5.0  # s without a heel strike is a failure
+    max_integrator_steps: int = 5000  # integrator steps (accepted or rejected) in one walking step
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("rtol", 1e-14, 1e-2), ("atol", 1e-16, 1e-2), ("max_step_time", 1e-3, 1e4)):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not lo <= v <= hi:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
                 raise ValueError(f"{name} must be in [{lo:g}, {hi:g}] (got {v!r})")
+        n = self.max_integrator_steps
+        if isinstance(n, bool) or not isinstance(n, int) or not 10 <= n <= 10**8:
+            raise ValueError(f"max_integrator_steps must be an integer in [10, 1e8] (got {n!r})")
 
 
 DEFAULT_TOLERANCES = Tolerances()
 
 
 def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature: bool) -> Callable:
-    """Right-hand side: accelerations, then (with ``quadrature``) |ankle power| and |hip power|,
-    for a law or for held torques."""
+    """Right-hand side: accelerations, then (with ``quadrature``) the signed ankle power
+    dtheta1 u1 and hip power dthetaH u2 (Eq. 29's integrand before the absolute value), for a law or
+    for held torques. The powers are smooth; HybridStepper splits their integrals at sign changes."""
     acc = model.accel_fn()
     if callable(torque):
         if not quadrature:
@@ -50,7 +56,7 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
         def fq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
             u1, u2 = torque(t1, t2, d1, d2)
             a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-            return a1, a2, *abs_powers(d1, d2, u1, u2)
+            return a1, a2, d1 * u1, (d1 - d2) * u2
         return fq
     u1, u2 = float(torque[0]), float(torque[1])
     if not quadrature:
@@ -60,17 +66,37 @@ def _rhs(model: CompassModel, torque: TorqueFn | tuple[float, float], quadrature
 
     def gq(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float, float, float]:
         a1, a2 = acc(t1, t2, d1, d2, u1, u2)
-        return a1, a2, *abs_powers(d1, d2, u1, u2)
+        return a1, a2, d1 * u1, (d1 - d2) * u2
     return gq
+
+
+def _hermite_power_root(w0: float, w1: float, g0: float, g1: float) -> float:
+    """The s in (0, 1) where the derivative of the cubic Hermite interpolant of the work (values
+    w0, w1, derivatives g0, g1 in s, of opposite signs) vanishes; 0.5-bisection-like fallback."""
+    qa = 6.0 * (w0 - w1) + 3.0 * (g0 + g1)  # dW/ds = qa s^2 + qb s + g0
+    qb = 6.0 * (w1 - w0) - 4.0 * g0 - 2.0 * g1
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * g0
+        if disc >= 0.0:
+            r = math.sqrt(disc)
+            for s in ((-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)):
+                if 0.0 < s < 1.0:
+                    return s
+    elif qb != 0.0 and 0.0 < -g0 / qb < 1.0:
+        return -g0 / qb
+    return g0 / (g0 - g1)  # linear interpolation of the power
 
 
 class HybridStepper:
     """The walker's hybrid state advanced in time: stance integration, heel strikes, failures.
 
-    ``x_origin`` is the world X of the current step frame (whose contact point is at R theta1).
+    ``x_origin`` is the world X of the current step frame (whose contact point is at the rolling
+    travel s(theta1) of the stance foot, R theta1 for the circle).
     The simulator component and :func:`simulate` both drive this one class. Without
     ``quadrature`` the actuator work integrals (and so the specific resistance) are not computed,
-    which makes a Poincare-map evaluation cheaper.
+    which makes a Poincare-map evaluation cheaper. With it, the signed powers are integrated with
+    the state and the absolute works of Eq. 29 are sums of |signed work| over the intervals between
+    the powers' zeros, which are located like the heel strike (so |power|'s kink costs no accuracy).
     """
 
     def __init__(self, model: CompassModel, x0: Sequence[float], *, t0: float = 0.0, stance_leg: int = 0,
@@ -94,23 +120,26 @@ class HybridStepper:
     def _begin_step(self) -> None:
         self._t_step, self._x_step = self.t, self.x
         self._contact_step = self.contact_x()
-        self._work = [0.0, 0.0]
+        self._work = [0.0, 0.0]  # signed actuator works since 0+ (J)
+        self._seg = [0.0, 0.0]  # signed works at the start of the current constant-sign interval
+        self._abs = [0.0, 0.0]  # absolute works of the closed intervals
+        self._effort = 0  # integrator steps in this walking step
 
     def com_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the CoM."""
         x = self.x if x is None else x
-        return self.x_origin + self.model.point(x)[0]
+        return self.x_origin + self.model.point(x).X
 
     def contact_x(self, x: Sequence[float] | None = None) -> float:
         """World X of the stance contact point."""
         x = self.x if x is None else x
-        return self.x_origin + self.model.R_dyn * float(x[0])
+        return self.x_origin + float(self.model.dyn_foot.travel(float(x[0])))
 
     def energy(self, x: Sequence[float] | None = None) -> float:
         """Mechanical energy in the world frame (slope potential continuous across steps)."""
         x = self.x if x is None else x
         p = self.model.params
-        return self.model.point(x)[4] - p.M * p.g * math.sin(self.model.slope) * self.x_origin
+        return self.model.point(x).E - p.M * p.g * math.sin(self.model.slope) * self.x_origin
 
     def _fail(self, kind: FailureKind, t: float, x: Sequence[float], reason: str) -> GaitFailure:
         self.failure = GaitFailure(kind, float(t), self.step_index, reason, tuple(float(v) for v in x[:4]))
@@ -130,6 +159,8 @@ class HybridStepper:
         u_at = torque if callable(torque) else (lambda *_: (float(torque[0]), float(torque[1])))
         done: list[StepRecord] = []
         y = (*self.x, *self._work) if self.quadrature else self.x
+        if self.quadrature:
+            self._close_intervals(y)  # held torques may change sign between calls
         try:
             k = f(*self.x)
         except ControllerSingularity as exc:
@@ -142,6 +173,12 @@ class HybridStepper:
         next_sample = t + sample_dt if sample_dt else math.inf
         while t < t_end:
             hh = min(h, t_end - t, next_sample - t)
+            if hh == h:  # the error control's step, not one cut short at the caller's times
+                self._effort += 1
+                if self._effort > tol.max_integrator_steps:
+                    self._fail(FailureKind.EFFORT_LIMIT, t, y, f"more than {tol.max_integrator_steps} integrator "
+                               "steps in one walking step (Tolerances.max_integrator_steps)")
+                    break
             try:
                 y_new, k_new, err = self._step(f, y, k, hh, tol.rtol, tol.atol)
             except ControllerSingularity as exc:
@@ -160,6 +197,9 @@ class HybridStepper:
             if e0 < 0.0 <= e1 and y_new[0] > 0.0:  # swing foot reaches the ground ahead: heel strike
                 try:
                     tau, y_new = self._locate(f, y, k, hh, y_new)
+                    if self.quadrature:
+                        self._split_at_power_zeros(f, y, k, tau, y_new, f(*y_new[:4]))
+                        y_new = (*y_new[:4], *(a + abs(w - s) for a, w, s in zip(self._abs, y_new[4:6], self._seg)))
                 except ControllerSingularity as exc:
                     self._fail(FailureKind.SINGULARITY, t, y, str(exc))
                     break
@@ -180,6 +220,12 @@ class HybridStepper:
                 continue
             if self._check_fall(t, hh, y, y_new):
                 break
+            if self.quadrature:
+                try:
+                    self._split_at_power_zeros(f, y, k, hh, y_new, k_new)
+                except ControllerSingularity as exc:
+                    self._fail(FailureKind.SINGULARITY, t, y, str(exc))
+                    break
             t += hh
             if t >= next_sample - 1e-12:
                 next_sample += sample_dt  # type: ignore[operator]
@@ -224,6 +270,50 @@ class HybridStepper:
             tau += d
         return tau, y_tau
 
+    def _close_intervals(self, y: tuple) -> None:
+        """End the constant-sign intervals of both powers at state ``y``."""
+        for i in (0, 1):
+            self._abs[i] += abs(y[4 + i] - self._seg[i])
+            self._seg[i] = y[4 + i]
+
+    def _split_at_power_zeros(self, f: Callable, y: tuple, k: tuple, h: float, y1: tuple, k1: tuple) -> None:
+        """Close an interval wherever an actuator power changes sign within the step of ``h`` from
+        ``y`` to ``y1`` (``k``, ``k1``: derivatives at its ends, powers at indices 2 and 3)."""
+        for i in (0, 1):
+            if k[2 + i] * k1[2 + i] < 0.0:
+                w = self._work_at_power_zero(f, y, k, h, i, y1[4 + i], k1[2 + i])
+                self._abs[i] += abs(w - self._seg[i])
+                self._seg[i] = w
+
+    def _work_at_power_zero(self, f: Callable, y: tuple, k: tuple, h: float, i: int, w1: float, p1: float) -> float:
+        """Signed work i where power i, of opposite signs at 0 and h, is zero: first guess the root
+        of the derivative of the work's cubic Hermite interpolant, then Illinois regula falsi on
+        re-integrated sub-steps. An error d in the root's time costs only p' d^2 / 2 ~ p^2 / (2 p')
+        in the work: the search stops when that, with p' the power's mean slope, is below 1e-3 rtol
+        of the work."""
+        p0, w0 = k[2 + i], y[4 + i]
+        a, b, pa, pb, side = 0.0, h, p0, p1, 0
+        tol = 2e-3 * self.tol.rtol * abs(p1 - p0) / h * (abs(w0) + abs(w1)) + 1e-300  # bound on p^2
+        tau = _hermite_power_root(w0, w1, p0 * h, p1 * h) * h
+        w = w0
+        for _ in range(40):
+            y_tau, k_tau, _ = self._step(f, y, k, tau, 1.0, 1.0)
+            p, w = k_tau[2 + i], y_tau[4 + i]
+            if p * p <= tol:
+                break
+            if (p > 0.0) == (pb > 0.0):
+                b, pb = tau, p
+                if side == -1:
+                    pa *= 0.5
+                side = -1
+            else:
+                a, pa = tau, p
+                if side == 1:
+                    pb *= 0.5
+                side = 1
+            tau = (a * pb - b * pa) / (pb - pa)
+        return w
+
     def _check_fall(self, t: float, h: float, y: tuple, y_new: tuple) -> bool:
         model = self.model
         if y_new[2] <= 0.0 < y[2]:
@@ -244,8 +334,8 @@ class HybridStepper:
         rec = step_record(model, step_index=self.step_index, stance_leg=self.stance_leg, t_start=self._t_step,
                           x_start=self._x_step, contact_x=self._contact_step, t_end=t, x_minus=x_minus, impact=imp,
                           abs_work=(y[4], y[5]) if self.quadrature else (math.nan, math.nan))
-        R = model.R_dyn
-        self.x_origin += R * x_minus[0] + imp.contact_jump - R * x_minus[1]
+        travel = model.dyn_foot.travel
+        self.x_origin += travel(x_minus[0]) + imp.contact_jump - travel(x_minus[1])
         self.x, self.t = imp.x_plus, t
         self.stance_leg = 1 - self.stance_leg
         self.step_index += 1
@@ -275,7 +365,7 @@ class _TrajectoryBuffer:
         com[:, 0] += origin
         energy = model.energy(x) - p.M * p.g * math.sin(model.slope) * origin
         return Trajectory(t=a[:, 0], x=x, u=a[:, 5:7], energy=energy, com=com,
-                          contact_x=origin + model.R_dyn * x[:, 0], stance_leg=a[:, 8].astype(int),
+                          contact_x=origin + model.contact_x(x[:, :2]), stance_leg=a[:, 8].astype(int),
                           step=a[:, 7].astype(int))
 
 
@@ -288,12 +378,12 @@ def simulate(model: CompassModel, controller: Controller, x0: Sequence[float], s
     period, as the ROS controller does; otherwise it acts continuously. ``sample_dt`` adds uniform
     output samples. A fall ends the run with ``result.failure`` set; nothing raises.
     """
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
-        raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
-    if control_period is not None and not 1e-6 <= control_period <= 1.0:
-        raise ValueError(f"control_period must be in [1e-6, 1] s (got {control_period!r})")
-    if sample_dt is not None and not 1e-6 <= sample_dt <= 1.0:
-        raise ValueError(f"sample_dt must be in [1e-6, 1] s (got {sample_dt!r})")
+    x0 = schema.require_state("x0", x0)
+    steps = schema.require("steps", steps, "integer", 1, 10 ** 9)
+    if control_period is not None:
+        control_period = schema.check("control_period", control_period)
+    if sample_dt is not None:
+        sample_dt = schema.require("sample_dt", sample_dt, "double", 1e-6, 1.0, "s")
     law = controller.bind(model)
     st = HybridStepper(model, x0, tolerances=tolerances)
     buf = _TrajectoryBuffer(st) if record else None

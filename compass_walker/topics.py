@@ -17,6 +17,7 @@ back into ``t`` with :func:`seconds` (``seconds(sec * 10**9 + nanosec)``).
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -35,6 +36,7 @@ from .components.messages import (
 )
 from .config import WalkerConfig, config_from_mapping
 from .gait import METRIC_FIELDS, StepRecord
+from .urdf import BASE_FRAME, FIXED_FRAME
 
 NS_PER_S = 1_000_000_000
 
@@ -53,6 +55,22 @@ class Topic:
     key: str
     doc: str
     latched: bool = False
+
+    @property
+    def ros_name(self) -> str:
+        """The name the nodes use: :func:`ros_name` of :attr:`name`."""
+        return ros_name(self.name)
+
+
+GLOBAL_NAMES = ("/clock", "/tf", "/tf_static")
+"""Topics that stay absolute in a namespace: the simulation clock and TF (REP 105, tf2)."""
+
+
+def ros_name(name: str) -> str:
+    """A topic's name for the nodes: relative (resolved in the node's namespace, so ``-r __ns:=/w1``
+    gives ``/w1/walker/state``), except the global :data:`GLOBAL_NAMES`. :attr:`Topic.name` is the
+    name in the default namespace, which the bags keep for every topic whatever the namespace."""
+    return name if name in GLOBAL_NAMES else name.lstrip("/")
 
 
 WALKER_CONFIG = Topic(
@@ -100,6 +118,17 @@ TOPICS: tuple[Topic, ...] = (
 )
 """Every topic of the suite, in the order the bag writer registers them."""
 
+ROBOT_DESCRIPTION = Topic(
+    "/robot_description", "std_msgs/msg/String", "",
+    "the walker's URDF (compass_walker.urdf), as robot_state_publisher publishes it", latched=True)
+MARKERS = Topic(
+    "/walker/markers", "visualization_msgs/msg/MarkerArray", "",
+    "legs, feet, hip, CoM, contact and virtual-gravity arrows in the fixed frame (components.visualizer)")
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "", "odom -> base_link, the floating hip (compass_walker.urdf)")
+
+VIEW_TOPICS: tuple[Topic, ...] = (ROBOT_DESCRIPTION, MARKERS, TF)
+"""Observation outputs for RViz: derived from the config and the states, so not recorded (``key`` '')."""
+
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""
 
@@ -127,6 +156,11 @@ def time_fields(t: float) -> Fields:
 
 def _plain(value: Any) -> Any:
     """Plain Python value for a message field: bool, int, float, str, or a list of them."""
+    kind = type(value)
+    if kind is float or kind is str:
+        return value
+    if kind is tuple or kind is list:
+        return [v if type(v) is float else _plain(v) for v in value]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
@@ -138,16 +172,27 @@ def _plain(value: Any) -> Any:
     return [_plain(v) for v in value]
 
 
-def _stamped(t: float, body: Any) -> Fields:
-    """``header`` (stamp ``t``, empty frame_id) plus the fields of the dataclass ``body`` except ``t``."""
-    out: Fields = {"header": {"stamp": time_fields(t), "frame_id": ""}}
-    out.update({f.name: _plain(getattr(body, f.name)) for f in fields(body) if f.name != "t"})
+def _header(t: float, frame_id: str) -> Fields:
+    return {"stamp": time_fields(t), "frame_id": frame_id}
+
+
+def _stamped(t: float, body: Any, frame_id: str) -> Fields:
+    """``header`` (stamp ``t``, ``frame_id``) plus the fields of the dataclass ``body`` except ``t``."""
+    out: Fields = {"header": _header(t, frame_id)}
+    for name in _body_fields(type(body)):
+        out[name] = _plain(getattr(body, name))
     return out
 
 
-def _torque_command(t: float, u: list[float]) -> Fields:
+@functools.cache
+def _body_fields(cls: type) -> tuple[str, ...]:
+    """Names of the message fields of the dataclass ``cls``: all but the time ``t``."""
+    return tuple(f.name for f in fields(cls) if f.name != "t")
+
+
+def _torque_command(t: float, u: list[float], frame_id: str) -> Fields:
     """``TorqueCommand`` fields: stamp ``t``, ``torque`` u."""
-    return {"header": {"stamp": time_fields(t), "frame_id": ""}, "torque": u}
+    return {"header": _header(t, frame_id), "torque": u}
 
 
 _TOPIC_OF: dict[type, Topic] = {
@@ -158,31 +203,36 @@ _TOPIC_OF: dict[type, Topic] = {
 }
 
 
-def to_fields(msg: Any) -> list[tuple[str, Fields]]:
+def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
     """The ``(topic, fields)`` a component message is published as, in publishing order.
+
+    ``header.frame_id``: the fixed frame ``odom`` for the world-frame quantities (states, impacts,
+    virtual gravity, metrics, failures), ``base_link`` for the joint states and torques, each
+    after ``frame_prefix`` (``'w1/'`` for a suite in namespace w1; bags keep the plain names).
 
     A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
     ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
     :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``); an
     :class:`AppliedTorque` yields ``/walker/applied_torque`` (``TorqueCommand``).
     """
+    world, joints = frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME
     if isinstance(msg, Command):
         u = _plain(msg.u)
         layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
         return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
-                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u))]
+                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u, joints))]
     if isinstance(msg, AppliedTorque):
-        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u)))]
+        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
     if isinstance(msg, StampedVirtualGravity):
-        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample))]
-    if isinstance(msg, StepRecord):
-        metrics = {"header": {"stamp": time_fields(msg.t), "frame_id": ""}, "step_index": msg.step_index}
+        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample, world))]
+    if isinstance(msg, StepRecord):  # the metrics of GaitMetrics.msg only
+        metrics = {"header": _header(msg.t, world), "step_index": msg.step_index}
         return [(GAIT_METRICS.name, {**metrics, **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}})]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
         kinds = (*_TOPIC_OF, Command, AppliedTorque, StampedVirtualGravity, StepRecord)
         raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {', '.join(t.__name__ for t in kinds)}")
-    out = [(topic.name, _stamped(msg.t, msg))]
+    out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
     return out
@@ -210,6 +260,8 @@ def config_from_yaml(text: str) -> WalkerConfig:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ValueError(f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise ValueError("not valid YAML: nested too deeply") from None
     section = doc.get("/**") if isinstance(doc, dict) else None
     params = section.get("ros__parameters") if isinstance(section, dict) else None
     if not isinstance(params, dict):

@@ -1,8 +1,9 @@
 """Offline analysis of a bag: the per-step gait metrics recomputed from the recorded raw streams.
 
-The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in stamp order
-through :class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node
-and of the standalone runner. Torques come from ``/walker/applied_torque`` (what the simulator
+The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in log-time order
+(run by run when the bag spans simulator resets), piece by piece between gaps, through
+:class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node and of the
+standalone runner. Torques come from ``/walker/applied_torque`` (what the simulator
 held over each tick: exact in every mode); a bag without it falls back to the commands, held
 until the next (exact in lockstep): ``/controller/torque`` (stamped with the state they answer),
 else ``/controller/commands``, each command taken as the answer to the last state logged before
@@ -13,7 +14,8 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +35,7 @@ from ..topics import (
 )
 from .data import BagData, GaitMetricsStream
 from .errors import BagContentError
+from .gaps import Gaps, find_gaps, segments
 from .reader import load
 
 CONFIG_GIVEN = "given"
@@ -44,6 +47,8 @@ class Replay:
     """One bag analysed: the config and torques used and the recomputed per-step metrics.
 
     ``torque_stamp_ns`` (N,) are the stamps of the states the ``torques`` (N, 2) answer.
+    ``gaps``: the streams' gaps (:mod:`.gaps`); ``metrics`` holds only the steps they leave complete,
+    ``gaps.excluded_steps()`` says which steps are left out and why.
     """
 
     config: WalkerConfig
@@ -52,6 +57,7 @@ class Replay:
     torque_stamp_ns: np.ndarray
     torques: np.ndarray
     metrics: list[StepRecord]
+    gaps: Gaps
 
 
 @dataclass(frozen=True)
@@ -104,17 +110,54 @@ def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray, np.ndarr
 
 
 def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
-    """Recompute the per-step metrics of a loaded bag (``config``: default the bag's own)."""
+    """Recompute the per-step metrics of a loaded bag (``config``: default the bag's own).
+
+    A bag spanning simulator resets is analysed run by run (:func:`runs`), each run's gaps apart.
+    """
     source = CONFIG_GIVEN if config is not None else WALKER_CONFIG.name
     config = config if config is not None else bag_config(data)
-    st, hs = data.state, data.heel_strikes
-    if not len(st):
+    if not len(data.state):
         raise BagContentError(data.path, f"holds no {WALKER_STATE.name} messages: nothing to analyse")
+    pieces = [_replay_run(run, config) for run in runs(data)]
+    topic = pieces[0][0]
+    gaps = Gaps(tuple(g for piece in pieces for g in piece[4].gaps), frozenset()) if len(pieces) > 1 \
+        else pieces[0][4]
+    return Replay(config, source, topic, np.concatenate([piece[1] for piece in pieces]),
+                  np.concatenate([piece[2] for piece in pieces]), [m for piece in pieces for m in piece[3]], gaps)
+
+
+def runs(data: BagData) -> list[BagData]:
+    """The bag cut where, in log-time order, the states' time goes back (a simulator reset): one
+    BagData per run with the streams the analysis reads; ``[data]`` when there is no reset."""
+    st = data.state
+    log = np.sort(st.log_time_ns, kind="stable")
+    stamps = st.stamp_ns[np.argsort(st.log_time_ns, kind="stable")]
+    cuts = log[np.flatnonzero(np.diff(stamps) < 0) + 1].tolist()
+    if not cuts:
+        return [data]
+    bounds = [-(2**63), *cuts, 2**63 - 1]
+    return [replace(data, **{key: _rows(getattr(data, key), lo, hi) for key in _RUN_STREAMS})
+            for lo, hi in pairwise(bounds)]
+
+
+_RUN_STREAMS = ("state", "heel_strikes", "applied_torques", "torques", "commands")
+
+
+def _rows(stream, lo: int, hi: int):
+    """The messages of ``stream`` logged in [lo, hi)."""
+    keep = (stream.log_time_ns >= lo) & (stream.log_time_ns < hi)
+    return replace(stream, **{f.name: getattr(stream, f.name)[keep] for f in fields(stream)})
+
+
+def _replay_run(data: BagData, config: WalkerConfig) -> tuple[str, np.ndarray, np.ndarray, list[StepRecord], Gaps]:
+    """(torque topic, torque stamps, torques, metrics, gaps) of one run."""
+    st, hs = data.state, data.heel_strikes
     topic, torque_ns, torque_log_ns, u = torque_samples(data)
-    # in log-time order (as received: a bag spanning a simulator reset keeps its runs apart, see
-    # AnalyzerCore); at equal times the lockstep loop sends a heel strike (ending a tick), then the
-    # state, then its torque
-    events = sorted([(log, 0, i, t) for i, (log, t) in enumerate(zip(hs.log_time_ns.tolist(), hs.stamp_ns.tolist()))]
+    gaps = find_gaps(data, config.control_period, topic, torque_ns)
+    # in log-time order (as received); at equal times the lockstep loop sends a heel strike (ending a
+    # tick), then the state, then its torque
+    events = sorted([(log, 0, i, t) for i, (log, t) in enumerate(zip(hs.log_time_ns.tolist(), hs.stamp_ns.tolist()))
+                     if i not in gaps.bad_strikes]
                     + [(log, 1, i, t) for i, (log, t) in enumerate(zip(st.log_time_ns.tolist(), st.stamp_ns.tolist()))]
                     + [(log, 2, i, t) for i, (log, t) in enumerate(zip(torque_log_ns.tolist(), torque_ns.tolist()))])
     state_rows = list(zip(st.step_index.tolist(), st.stance_leg.tolist(), st.x.tolist(), st.com.tolist(),
@@ -124,20 +167,30 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
                            hs.energy_lost.tolist()))
     torques = u.tolist()
     applied = topic == APPLIED_TORQUE.name
-    analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
-    for _, kind, i, t_ns in events:
-        t = seconds(t_ns)
-        if kind == 0:
-            step, prev, new, pre, post, contact, lost = strike_rows[i]
-            analyzer.on_heel_strike(HeelStrike(t, step, prev, new, tuple(pre), tuple(post), contact, lost))
-        elif kind == 1:
-            step, leg, x, com, dcom, contact, energy = state_rows[i]
-            analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
-        elif applied:
-            analyzer.on_applied(AppliedTorque(t, (torques[i][0], torques[i][1])))
-        else:
-            analyzer.on_command(Command(t, (torques[i][0], torques[i][1])))
-    return Replay(config, source, topic, torque_ns, u, list(analyzer.metrics))
+    metrics: list[StepRecord] = []
+    for first_ns, last_ns in segments(gaps):  # replayed apart: no step spans a gap
+        analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
+        for _, kind, i, t_ns in events:
+            if first_ns <= t_ns <= last_ns:
+                rows = strike_rows if kind == 0 else state_rows if kind == 1 else torques
+                _feed(analyzer, seconds(t_ns), kind, rows[i], applied)
+        metrics += analyzer.metrics  # after a gap, the step under way is partial: the analyzer leaves it out
+    excluded = gaps.excluded_steps()
+    return topic, torque_ns, u, [m for m in metrics if m.step_index not in excluded], gaps
+
+
+def _feed(analyzer: AnalyzerCore, t: float, kind: int, row: tuple | list, applied: bool) -> None:
+    """One recorded message into the analyzer: kind 0 heel strike, 1 state, 2 torque."""
+    if kind == 0:
+        step, prev, new, pre, post, contact, lost = row
+        analyzer.on_heel_strike(HeelStrike(t, step, prev, new, tuple(pre), tuple(post), contact, lost))
+    elif kind == 1:
+        step, leg, x, com, dcom, contact, energy = row
+        analyzer.on_state(WalkerState(t, step, leg, tuple(x), tuple(com), tuple(dcom), contact, energy))
+    elif applied:
+        analyzer.on_applied(AppliedTorque(t, (row[0], row[1])))
+    else:
+        analyzer.on_command(Command(t, (row[0], row[1])))
 
 
 def analyze(path: str | os.PathLike[str], config: WalkerConfig | str | os.PathLike[str] | None = None
