@@ -10,6 +10,7 @@ import numpy as np
 
 from . import schema
 from .controllers import Controller, ControllerSingularity, TorqueFn
+from .efficiency import step_record
 from .gait import FailureKind, GaitFailure, SimulationResult, StepRecord, Trajectory
 from .impact import heel_strike
 from .integrator import initial_step, stepper
@@ -118,8 +119,6 @@ class HybridStepper:
     # ---- bookkeeping ---------------------------------------------------------------------------
     def _begin_step(self) -> None:
         self._t_step, self._x_step = self.t, self.x
-        self._E_step = self.model.point(self.x).E
-        self._X_step = self.com_x()
         self._contact_step = self.contact_x()
         self._work = [0.0, 0.0]  # signed actuator works since 0+ (J)
         self._seg = [0.0, 0.0]  # signed works at the start of the current constant-sign interval
@@ -329,21 +328,13 @@ class HybridStepper:
         return False
 
     def _impact(self, t: float, y: tuple) -> StepRecord:
-        model, p = self.model, self.model.params
+        model = self.model
         x_minus: State = tuple(y[:4])  # type: ignore[assignment]
         imp = heel_strike(model, x_minus)
-        E_minus = model.point(x_minus).E
+        rec = step_record(model, step_index=self.step_index, stance_leg=self.stance_leg, t_start=self._t_step,
+                          x_start=self._x_step, contact_x=self._contact_step, t_end=t, x_minus=x_minus, impact=imp,
+                          abs_work=(y[4], y[5]) if self.quadrature else (math.nan, math.nan))
         travel = model.dyn_foot.travel
-        dX = self.com_x(x_minus) - self._X_step
-        work = (y[4], y[5]) if self.quadrature else (math.nan, math.nan)
-        real = sum(w for w, is_real in zip(work, model.real_actuators) if is_real)
-        rec = StepRecord(
-            index=self.step_index, t_start=self._t_step, period=t - self._t_step, x_start=self._x_step,
-            x_minus=x_minus, x_plus=imp.x_plus, stance_leg=self.stance_leg, contact_x=self._contact_step,
-            step_length=self.x_origin + travel(x_minus[0]) + imp.contact_jump - self._contact_step,
-            com_advance=dX, restored_energy=E_minus - self._E_step,
-            heel_strike_loss=imp.energy_lost, ankle_abs_work=work[0], hip_abs_work=work[1],
-            specific_resistance=real / (p.M * p.g * dX) if dX > 0 else math.inf, N=imp.N)
         self.x_origin += travel(x_minus[0]) + imp.contact_jump - travel(x_minus[1])
         self.x, self.t = imp.x_plus, t
         self.stance_leg = 1 - self.stance_leg

@@ -29,13 +29,13 @@ from .components.messages import (
     AppliedTorque,
     Command,
     GaitFailureEvent,
-    GaitMetrics,
     HeelStrike,
     JointStates,
-    VirtualGravity,
+    StampedVirtualGravity,
     WalkerState,
 )
 from .config import WalkerConfig, config_from_mapping
+from .gait import METRIC_FIELDS, StepRecord
 from .urdf import BASE_FRAME, FIXED_FRAME
 
 NS_PER_S = 1_000_000_000
@@ -199,7 +199,6 @@ _TOPIC_OF: dict[type, Topic] = {
     WalkerState: WALKER_STATE,
     JointStates: JOINT_STATES,
     HeelStrike: HEEL_STRIKE,
-    GaitMetrics: GAIT_METRICS,
     GaitFailureEvent: GAIT_FAILURE,
 }
 
@@ -224,12 +223,15 @@ def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
                 (CONTROLLER_TORQUE.name, _torque_command(msg.t, u, joints))]
     if isinstance(msg, AppliedTorque):
         return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
-    if isinstance(msg, VirtualGravity):
+    if isinstance(msg, StampedVirtualGravity):
         return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample, world))]
+    if isinstance(msg, StepRecord):  # the metrics of GaitMetrics.msg only
+        metrics = {"header": _header(msg.t, world), "step_index": msg.step_index}
+        return [(GAIT_METRICS.name, {**metrics, **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}})]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
-        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of "
-                        f"{', '.join(t.__name__ for t in (*_TOPIC_OF, Command, AppliedTorque, VirtualGravity))}")
+        kinds = (*_TOPIC_OF, Command, AppliedTorque, StampedVirtualGravity, StepRecord)
+        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {', '.join(t.__name__ for t in kinds)}")
     out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
     if isinstance(msg, WalkerState):
         out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
