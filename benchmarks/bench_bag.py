@@ -5,7 +5,8 @@ Run: ``python benchmarks/bench_bag.py [--steps 10] [--rounds 3]``. The Fig. 8 pr
 ``run_lockstep`` (no bag), then into an mcap and an sqlite3 bag (``record_lockstep``, what
 ``compass-walker simulate --bag`` runs, bag opened and closed included), the three modes
 interleaved in ``--rounds`` rounds, measured in one run. Printed per mode: simulated time / wall
-time (the real-time factor; median over the rounds) and the wall time relative to no bag.
+time (the real-time factor; median over the rounds), the same with this process's CPU time
+(what the machine's load changes least), and both relative to no bag.
 """
 from __future__ import annotations
 
@@ -25,14 +26,14 @@ PRESET = Path(__file__).resolve().parents[1] / "config" / "uvpdw.yaml"
 MODES = ("no bag", "mcap", "sqlite3")
 
 
-def _run(config: WalkerConfig, mode: str, steps: int, workdir: Path, round_: int) -> tuple[float, float]:
-    """(simulated time, wall time) of one run in ``mode``."""
-    t0 = time.perf_counter()
+def _run(config: WalkerConfig, mode: str, steps: int, workdir: Path, round_: int) -> tuple[float, float, float]:
+    """(simulated time, wall time, CPU time) of one run in ``mode``."""
+    t0, c0 = time.perf_counter(), time.process_time()
     if mode == "no bag":
         metrics, _ = run_lockstep(config, steps)
     else:
         metrics, _ = record_lockstep(workdir / f"{mode}_{round_}", config, steps, storage=mode)
-    return metrics[-1].t, time.perf_counter() - t0
+    return metrics[-1].t, time.perf_counter() - t0, time.process_time() - c0
 
 
 def main() -> int:
@@ -43,19 +44,21 @@ def main() -> int:
     config = load_config(PRESET)
     config = config.with_changes(initial_state=initial_state(config))  # no run pays for the gait search
     walls: dict[str, list[float]] = {mode: [] for mode in MODES}
+    cpus: dict[str, list[float]] = {mode: [] for mode in MODES}
     simulated = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for round_ in range(args.rounds):
             for mode in MODES:
-                simulated, wall = _run(config, mode, args.steps, Path(tmp), round_)
+                simulated, wall, cpu = _run(config, mode, args.steps, Path(tmp), round_)
                 walls[mode].append(wall)
+                cpus[mode].append(cpu)
     print(f"{PRESET.name}, {args.steps} steps = {simulated:.3f} s simulated at 1 kHz control, "
           f"median of {args.rounds} interleaved rounds (Python {sys.version.split()[0]})")
-    base = statistics.median(walls["no bag"])
+    base, cpu_base = statistics.median(walls["no bag"]), statistics.median(cpus["no bag"])
     for mode in MODES:
-        wall = statistics.median(walls[mode])
-        print(f"  {mode:8s} wall {wall:6.3f} s   real-time factor {simulated / wall:5.2f}   "
-              f"wall / no bag {wall / base:4.2f}")
+        wall, cpu = statistics.median(walls[mode]), statistics.median(cpus[mode])
+        print(f"  {mode:8s} wall {wall:6.3f} s  real-time factor {simulated / wall:5.2f}  (/ no bag {wall / base:4.2f})"
+              f"   CPU {cpu:6.3f} s  simulated / CPU {simulated / cpu:5.2f}  (/ no bag {cpu / cpu_base:4.2f})")
     return 0
 
 

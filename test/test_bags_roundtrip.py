@@ -66,7 +66,8 @@ def _first(topic: str) -> dict:
 
 
 def _write(path: Path, storage: str, version: int, raw: bool = False) -> Path:
-    with BagWriter(path, storage=storage, version=version) as writer:
+    # no timed flush: the mcap chunk boundaries (not the messages) depend on when flushes happen
+    with BagWriter(path, storage=storage, version=version, flush_interval=3600.0) as writer:
         for topic, t_ns, msg in _samples():
             if raw:
                 store, msgtype = writer.typestore, TOPIC_TYPES[topic]
