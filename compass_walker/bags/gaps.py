@@ -1,6 +1,6 @@
 """Gaps in a bag's streams, found on the loaded arrays (no analyzer involved).
 
-A lockstep recording has one ``/walker/state`` per control tick (stamps ``control_period`` apart),
+A lockstep recording has one ``/walker/state`` per control tick (stamps one tick apart),
 one torque per tick but the last (stamped with the tick's state), and one ``/walker/heel_strike``
 per step, within the tick where the states' ``step_index`` goes from k to k + 1, with index k.
 Anything else is a gap: missing states (stamps further apart than 1.5 ticks), a step index that
@@ -55,13 +55,17 @@ class Gaps:
 
 
 def find_gaps(data: BagData, control_period: float, torque_topic: str, torque_ns: np.ndarray) -> Gaps:
-    """The gaps of the state, heel-strike and torque (``torque_topic``, stamps ``torque_ns``) streams."""
+    """The gaps of the state, heel-strike and torque (``torque_topic``, stamps ``torque_ns``) streams.
+
+    The tick is the median spacing of the state stamps (``control_period`` if that is 0).
+    """
     st = data.state
     stamps = st.stamp_ns.astype(np.int64)
     index = st.step_index.astype(np.int64)
     if len(stamps) < 2:
         return Gaps((), frozenset())
-    tick = round(control_period * 1e9)
+    # the recording's own tick (a --config given for analysis may state another control period)
+    tick = int(np.median(np.diff(stamps))) or round(control_period * 1e9)
     gaps: list[Gap] = []
     for i in np.flatnonzero(np.diff(stamps) > 1.5 * tick).tolist():
         missing = round((stamps[i + 1] - stamps[i]) / tick) - 1
