@@ -14,6 +14,7 @@ import csv
 import importlib.util
 import signal
 import sys
+import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -135,10 +136,14 @@ class _StepStarts:
 
 @contextmanager
 def _signals_to(observer: _StepStarts) -> Iterator[None]:
-    """SIGINT and SIGTERM only mark ``observer``, which stops the run between two messages."""
+    """SIGINT and SIGTERM only mark ``observer``, which stops the run between two messages (in the
+    main thread; elsewhere Python cannot take signals and the defaults stay)."""
     def mark(signum: int, frame: object) -> None:
         observer.signum = signum
 
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     previous = {sig: signal.signal(sig, mark) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
