@@ -143,9 +143,10 @@ ROSDEP_KEYS = {
     "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest", "sympy": "python3-sympy",
     "catkin_pkg": "python3-catkin-pkg-modules", "urdf_parser_py": "urdfdom_py",
 }
-# optional, with no rosdep key: Drake (its cross-check test skips without it), imageio-ffmpeg (MP4
-# animations fall back to a system ffmpeg, rosdep key ffmpeg)
-OPTIONAL = {"pydrake", "imageio_ffmpeg"}
+# optional, imported only where used, not declared: Drake (its cross-check test skips without it),
+# imageio-ffmpeg (MP4 animations fall back to a system ffmpeg), dask.distributed (the scale
+# backend of the parameter studies, an extra of its own; without it they run on local processes)
+OPTIONAL = {"pydrake", "imageio_ffmpeg", "distributed"}
 LOCAL = {"compass_walker", "ros_harness", "walker_suite", "ament_scope", "drake_compass", "_echo_peer"}
 
 
