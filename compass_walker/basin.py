@@ -206,7 +206,7 @@ def write_csv(path: Path, basins: Sequence[Basin]) -> None:
 _UNITS = {"theta1": "theta1+ (rad)", "dtheta1": "dtheta1+ (rad/s)", "dtheta2": "dtheta2+ (rad/s)"}
 _COLOURS = {"converged": "#2ca02c", "other_attractor": "#1f77b4", "undecided": "#bbbbbb",
             "hip_on_ground": "#8c564b", "fell_backward": "#d62728", "no_heel_strike": "#ff7f0e",
-            "singularity": "#9467bd", "nonfinite_state": "#000000"}
+            "singularity": "#9467bd", "nonfinite_state": "#000000", "effort_limit": "#7f7f7f"}
 
 
 def plot(path: Path, basins: Sequence[Basin], title: str = "") -> Path:

@@ -15,15 +15,18 @@ from compass_walker.components.visualizer import (
     FORCE_SCALE,
     SPHERE,
     marker_array_fields,
+    tf_fields,
     walker_markers,
 )
 from compass_walker.config import WalkerConfig
 from compass_walker.virtual_gravity import virtual_gravity_sample
 
+UVPDW = WalkerConfig().with_changes(model="semicircular", law="uvpdw", R=0.5, phi=0.01)  # Fig. 8
 CONFIGS = {
-    "uvpdw": WalkerConfig(),
-    "ctr-flat": WalkerConfig(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
-    "passive-slope": WalkerConfig(law="passive", R=0.3, slope=0.03, initial_state=(-0.2, 0.2, 1.0, 0.4)),
+    "uvpdw": UVPDW,
+    "ctr-flat": WalkerConfig().with_changes(model="flat", law="ctr", R=0.0, phi=0.02, mu=8.0),
+    "passive-slope": UVPDW.with_changes(law="passive", R=0.3, slope=0.03,
+                                                initial_state=(-0.2, 0.2, 1.0, 0.4)),
 }
 
 
@@ -111,3 +114,39 @@ def test_message_fields_and_bad_input():
         walker_markers(model, state, u, frame_id="")
     with pytest.raises(ValueError, match="force_scale must be"):
         walker_markers(model, state, u, force_scale=0.0)
+
+
+def test_tf_is_the_hip_and_names_prefixed_frames():
+    model, state, _, markers = _scene("passive-slope")
+    tf = tf_fields(model, state, {"sec": 2, "nanosec": 0}, "w1/")
+    (t,) = tf["transforms"]
+    assert (t["header"]["frame_id"], t["child_frame_id"]) == ("w1/odom", "w1/base_link")
+    tr, q = t["transform"]["translation"], t["transform"]["rotation"]
+    assert (tr["x"], tr["y"], tr["z"]) == pytest.approx(markers["hip", 0].position)
+    assert (q["x"], q["z"]) == (0.0, 0.0) and 2 * math.atan2(q["y"], q["w"]) == pytest.approx(model.slope)
+
+
+def test_ros_names_are_relative_except_clock_and_tf():
+    from compass_walker.topics import CLOCK, TF, TOPICS, VIEW_TOPICS, WALKER_STATE
+
+    assert WALKER_STATE.ros_name == "walker/state" and CLOCK.ros_name == "/clock" and TF.ros_name == "/tf"
+    for topic in TOPICS + VIEW_TOPICS:
+        assert topic.name.startswith("/") and topic.ros_name.lstrip("/") == topic.name[1:]
+        assert topic.ros_name.startswith("/") == (topic in (CLOCK, TF))
+
+
+def test_every_stamped_message_names_its_frame():
+    from compass_walker.components.runner import run_lockstep
+    from compass_walker.topics import to_fields
+
+    published = []
+    run_lockstep(UVPDW.with_changes(control_period=0.01), 1, sink=lambda m: published.extend(to_fields(m, "w1/")))
+    frames = {}
+    for topic, fields in published:
+        if "header" in fields:
+            frames.setdefault(topic, set()).add(fields["header"]["frame_id"])
+    assert frames.pop("/joint_states") == frames.pop("/controller/torque") == {"w1/base_link"}
+    assert frames.pop("/walker/applied_torque") == {"w1/base_link"}
+    assert set(frames) >= {"/walker/state", "/walker/heel_strike", "/analyzer/virtual_gravity",
+                           "/analyzer/gait_metrics"}
+    assert all(f == {"w1/odom"} for f in frames.values()), frames
