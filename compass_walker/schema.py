@@ -216,6 +216,9 @@ PARAMETERS: dict[str, Param] = {p.name: p for p in (
           "lockstep: wall-clock seconds without the awaited TorqueCommand before warning and "
           "re-publishing the state; free-running: longest wait for the first command",
           ("simulator",), (0.01, 3600.0), runtime=("simulator",)),
+    Param("observation_every", "integer", 1, "",
+          "publish /clock and /joint_states with every n-th tick only (and the state a run stops "
+          "at); /walker/state and /walker/applied_torque stay per tick", ("simulator",), (1, 1000)),
     Param("wait_for_subscribers", "integer", 1, "",
           "matched /walker/state subscriptions to wait for before the first state "
           "(lockstep also waits for a /controller/torque publisher)", ("simulator",), (0, 100),

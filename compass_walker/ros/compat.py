@@ -24,6 +24,7 @@ import os
 import xml.etree.ElementTree as ET
 
 import rclpy
+import rclpy.executors
 import rclpy.signals
 import rclpy.topic_endpoint_info
 
@@ -77,3 +78,42 @@ HAS_TYPE_HASHES = hasattr(rclpy.topic_endpoint_info.TopicEndpointInfo, 'topic_ty
 def topic_type_hash(endpoint_info):
     """Return the ``RIHS01_<hex>`` type hash of a ``TopicEndpointInfo``, or None (Humble)."""
     return str(endpoint_info.topic_type_hash) if HAS_TYPE_HASHES else None
+
+
+#: Environment variable that overrides the executor choice: ``events`` or ``single``.
+EXECUTOR_ENV = 'COMPASS_ROS_EXECUTOR'
+
+
+def events_executor_class():
+    """Return rclpy's EventsExecutor (Jazzy, Kilted), or None where there is none (Humble)."""
+    try:
+        from rclpy.experimental.events_executor import EventsExecutor
+    except ImportError:
+        return None
+    return EventsExecutor
+
+
+def executor_class():
+    """
+    Return the executor class each node spins on.
+
+    rclpy's EventsExecutor where the distribution has it: one DDS round trip of
+    the lockstep pair costs about 0.38 ms with it against 1.06 ms with the
+    SingleThreadedExecutor on the reference machine (README, Performance);
+    elsewhere the SingleThreadedExecutor.  ``COMPASS_ROS_EXECUTOR=single``
+    forces the SingleThreadedExecutor (``events``: the EventsExecutor, an error
+    where there is none).
+
+    :raises RuntimeError: for another value of COMPASS_ROS_EXECUTOR, or
+        ``events`` where the distribution has no EventsExecutor.
+    """
+    choice = os.environ.get(EXECUTOR_ENV, '')
+    if choice not in ('', 'events', 'single'):
+        raise RuntimeError(f'{EXECUTOR_ENV} must be "events" or "single" (got {choice!r})')
+    if choice == 'single':
+        return rclpy.executors.SingleThreadedExecutor
+    events = events_executor_class()
+    if events is None and choice == 'events':
+        raise RuntimeError(
+            f'{EXECUTOR_ENV}=events, but rclpy {rclpy_version()} has no EventsExecutor')
+    return events or rclpy.executors.SingleThreadedExecutor

@@ -76,15 +76,23 @@ def topic_class(topic_name):
     return message_class(TOPIC_TYPES[topic_name])
 
 
+def _item_class(msg_class, name):
+    """Return the message class of the items of the sequence field ``name`` of ``msg_class``."""
+    key = (msg_class, name)
+    cls = _CLASSES.get(key)
+    if cls is None:
+        match = _SEQUENCE.match(msg_class.get_fields_and_field_types()[name])
+        cls = _CLASSES[key] = message_class(f'{match.group(1)}/msg/{match.group(2)}')
+    return cls
+
+
 def fill(msg, fields):
     """Copy ``fields`` (nested dicts, lists, scalars) onto the rclpy message ``msg``."""
-    types = msg.get_fields_and_field_types()
     for name, value in fields.items():
         if isinstance(value, dict):
             fill(getattr(msg, name), value)
         elif isinstance(value, list) and value and isinstance(value[0], dict):
-            match = _SEQUENCE.match(types[name])
-            cls = message_class(f'{match.group(1)}/msg/{match.group(2)}')
+            cls = _item_class(type(msg), name)
             setattr(msg, name, [fill(cls(), item) for item in value])
         else:
             setattr(msg, name, value)
@@ -99,13 +107,14 @@ class Outputs:
             topic.name: node.create_publisher(topic_class(topic.name), topic.name,
                                               qos(topic.name))
             for topic in topics}
+        self._classes = {name: publisher.msg_type for name, publisher in self.publishers.items()}
 
-    def publish(self, component_msg):
-        """Publish a component message on those of its topics this node publishes."""
+    def publish(self, component_msg, skip=()):
+        """Publish a component message on its topics that this node publishes, but ``skip``."""
         for topic, fields in to_fields(component_msg):
             publisher = self.publishers.get(topic)
-            if publisher is not None:
-                publisher.publish(fill(topic_class(topic)(), fields))
+            if publisher is not None and topic not in skip:
+                publisher.publish(fill(self._classes[topic](), fields))
 
     def send(self, items, report):
         """Publish the component messages of ``items``; hand its Notices to ``report``."""

@@ -18,7 +18,8 @@ The ``simulator`` node: SimulatorProtocol (SimulatorCore and its run protocol) o
 Lockstep (default): publish the state of tick k (``/clock``, ``/walker/state``,
 ``/joint_states``), wait for the TorqueCommand stamped with tick k's time,
 integrate one control period, publish the heel strikes of that period and the
-state of tick k+1; repeat.  Without the awaited command for
+state of tick k+1; repeat (``observation_every`` n > 1: ``/clock`` and
+``/joint_states`` with every n-th tick only).  Without the awaited command for
 ``lockstep_timeout`` s of wall-clock time it warns and re-publishes the
 state, so a (re)started controller picks the run up where it stopped.
 Free-running (``lockstep: false``): one tick per ``control_period /
@@ -35,11 +36,16 @@ awaited tick, or (free-running) not stamped with a tick that exists, is
 rejected with a logged reason (each case at most once a second) and never
 integrated.  A fall is published on ``/walker/gait_failure``; the node then
 holds until ``~/reset``.  The protocol itself is
-compass_walker.components.protocol; this node only wires it.  See docs/ros.md.
+compass_walker.components.protocol; this node only wires it.  When a run
+ends it logs a ``loop:`` line (components.loop_stats): the wall-clock
+real-time factor after two warm-up steps and the state -> torque latency.
+See docs/ros.md.
 """
 
 import time
 
+from compass_walker.components.loop_stats import LoopStats
+from compass_walker.components.messages import HeelStrike, JointStates, Notice, WalkerState
 from compass_walker.components.protocol import SimulatorProtocol
 from compass_walker.topics import APPLIED_TORQUE, CLOCK, config_fields, CONTROLLER_COMMANDS
 from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES
@@ -60,6 +66,7 @@ NOTES = dict.fromkeys(
 CONFIG_NAMES = params.CONFIG_NAMES + ('lockstep', 'real_time_factor', 'steps', 'initial_state')
 WATCHDOG_PERIOD = 0.05   # s, wall clock: start condition and lockstep timeout
 PACE_PERIOD = 0.001      # s, wall clock: pacing / free-running timer
+RUN_ENDS = ('finished', 'fall', 'controller failure')
 
 
 class SimulatorNode(Node):
@@ -71,11 +78,13 @@ class SimulatorNode(Node):
                        defaults=defaults)
         config = params.walker_config(self, CONFIG_NAMES)
         self.wait_for = self.get_parameter('wait_for_subscribers').value
+        self.every = self.get_parameter('observation_every').value
         self.run = SimulatorProtocol(
             config, config.initial_state or None, lockstep=config.lockstep,
             real_time_factor=config.real_time_factor, steps=config.steps,
             timeout=self.get_parameter('lockstep_timeout').value)
         self.report = Reporter(self)
+        self.loop = LoopStats()
         self.out = Outputs(self, (WALKER_CONFIG, CLOCK, WALKER_STATE, JOINT_STATES,
                                   APPLIED_TORQUE, HEEL_STRIKE, GAIT_FAILURE))
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -105,7 +114,38 @@ class SimulatorNode(Node):
         return self.create_subscription(topic_class(topic), topic, callback, qos(topic))
 
     def _send(self, items):
-        self.out.send(items, self.report)
+        """
+        Publish ``items``, log their Notices, feed LoopStats (timed before the publish).
+
+        /clock and /joint_states go out every ``observation_every`` ticks; LoopStats'
+        summary is logged when a run ends.
+        """
+        if not items:
+            return
+        now = time.monotonic()
+        for item in items:
+            kind = type(item)
+            if kind is Notice:
+                self.report(item)
+                if item.key in RUN_ENDS:
+                    self.get_logger().info(self.loop.summary())
+                continue
+            if kind is WalkerState:
+                self.loop.published(now)
+                self.out.publish(item, () if self._observed(item.t) else (CLOCK.name,))
+            elif kind is JointStates:
+                if self._observed(item.t):
+                    self.out.publish(item)
+            else:
+                if kind is HeelStrike:
+                    self.loop.heel_strike(now, item.t)
+                self.out.publish(item)
+
+    def _observed(self, t):
+        """Whether the tick at ``t`` publishes /clock and /joint_states."""
+        every = self.every
+        return (every == 1 or round(t / self.run.config.control_period) % every == 0
+                or self.run.stopped is not None)
 
     def _update_pacer(self):
         if self.run.needs_pacer:
@@ -135,7 +175,9 @@ class SimulatorNode(Node):
 
     # ---- subscriptions -------------------------------------------------------------------------
     def _on_torque(self, msg):
-        self._send(self.run.on_torque(stamp_to_ns(msg.header.stamp), msg.torque, time.monotonic()))
+        now = time.monotonic()
+        self.loop.answered(now)
+        self._send(self.run.on_torque(stamp_to_ns(msg.header.stamp), msg.torque, now))
 
     def _on_commands(self, msg):
         self._send(self.run.on_unstamped(msg.data, self._torque_publishers()))

@@ -26,7 +26,7 @@ import threading
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 
 from . import compat
@@ -119,7 +119,8 @@ def run(factories, args=None):
     """
     Init rclpy, build ``factories`` ``[(name, callable)]``, spin them until stopped.
 
-    Each node has its own SingleThreadedExecutor on its own thread (the first
+    Each node has its own executor (``compat.executor_class()``: the
+    EventsExecutor where the distro has it) on its own thread (the first
     on the main thread, where the signals arrive), so the three nodes of
     ``walker`` run as three processes would, without sharing a wait set.
     rclpy's MultiThreadedExecutor is not used: with rclpy 7.1.6 it stalled
@@ -133,7 +134,8 @@ def run(factories, args=None):
     try:
         for name, factory in factories:
             nodes.append(build(factory, name))
-        executors = [SingleThreadedExecutor() for _ in nodes]
+        executor_class = compat.executor_class()
+        executors = [executor_class() for _ in nodes]
         for executor, node in zip(executors, nodes):
             executor.add_node(node)
         errors = []
@@ -153,7 +155,7 @@ def run(factories, args=None):
         if threads:
             get_logger('compass_walker').info(
                 f'spinning {", ".join(n.get_name() for n in nodes)} on {len(nodes)} threads, '
-                'one executor each')
+                f'one {executor_class.__name__} each')
         try:
             spin_until_stopped(executors[0], stop)
         finally:

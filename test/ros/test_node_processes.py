@@ -62,8 +62,9 @@ def test_node_starts_exposes_parameters_and_stops_on_sigint(
         _check_descriptors(ros_node, params, name)
     assert proc.stop(timeout=15) == 0, proc.log()
     if executable == 'walker':
-        assert ('spinning controller, analyzer, simulator on 3 threads, one executor each'
-                in proc.log())
+        from compass_walker.ros import compat
+        assert ('spinning controller, analyzer, simulator on 3 threads, '
+                f'one {compat.executor_class().__name__} each' in proc.log())
 
 
 def _check_descriptors(ros_node, params, node_name):
