@@ -43,7 +43,7 @@ def test_default_suite(launch):
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer"]
     default = str(ROOT / "config" / "uvpdw.yaml")
     for node in plan.values():
-        assert node["package"] == "compass_walker" and node["namespace"] == ""
+        assert node["package"] == "compass_walker" and node["namespace"] == "" and node["remappings"] == []
         assert node["parameters"][-1] == default  # the file overrides the launch defaults
     assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": True, "frame_prefix": ""}
@@ -56,6 +56,8 @@ def test_namespace_record_and_rviz(launch):
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer", "recorder", "robot_state_publisher",
                           "rviz2"]
     assert {n["namespace"] for n in plan.values()} == {"w1"}
+    remaps = dict(plan["simulator"]["remappings"])
+    assert remaps["/walker/state"] == "walker/state" and "/clock" not in remaps and "/tf" not in remaps
     assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": False, "frame_prefix": "w1/"}
     assert plan["recorder"]["parameters"] == [{"use_sim_time": False}, params]
