@@ -32,6 +32,8 @@ Launch arguments (``name:=value``):
   ``params_file`` by compass_walker.urdf) and rviz2 with the package's ``rviz/walker.rviz``.
   The ``visualizer`` node (robot_description, TF odom -> base_link, markers) always runs.
 * ``record``: also start the ``recorder`` node (a rosbag2 bag of every topic).
+* ``publish_clock``: default true; with several suites in one graph, give all but one
+  ``publish_clock:=false`` so that one simulator drives ``/clock``.
 
 The simulator waits for the /walker/state subscribers that must see every state (controller,
 analyzer and the recorder; not the visualizer) before the first state, unless the file sets
@@ -50,6 +52,7 @@ ARGUMENTS = {
     'use_sim_time': ('true', 'nodes other than the simulator follow /clock'),
     'rviz': ('false', 'start robot_state_publisher and rviz2 with the walker'),
     'record': ('false', 'start the recorder node (a rosbag2 bag of every topic)'),
+    'publish_clock': ('true', 'the simulator publishes /clock; false for all suites but one'),
 }
 
 
@@ -67,7 +70,7 @@ def frame_prefix(namespace):
 
 
 def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='false',
-               record='false'):
+               record='false', publish_clock='true'):
     """Return the nodes to start: dicts of launch_ros Node arguments."""
     from compass_walker.topics import namespace_remaps
 
@@ -77,6 +80,8 @@ def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='f
     prefix, ns = frame_prefix(namespace), namespace.strip('/')
     listeners = len(CORE_NODES) - 1 + with_recorder
     remaps = namespace_remaps() if ns else []  # the suite's topics into its namespace
+    # publish_clock:=false moves this simulator's clock off the global /clock (to <ns>/clock)
+    clock = [] if _flag(publish_clock, 'publish_clock') else [('/clock', 'clock')]
     nodes = []
     for name in CORE_NODES + ('visualizer',) + (('recorder',) if with_recorder else ()):
         params = [{'wait_for_subscribers': listeners} if name == 'simulator'
@@ -84,7 +89,7 @@ def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='f
                   else {'use_sim_time': sim_time}]
         nodes.append({'package': PACKAGE, 'executable': name, 'name': name, 'namespace': ns,
                       'parameters': params + [params_file], 'arguments': [],  # the file wins
-                      'remappings': remaps})
+                      'remappings': remaps + (clock if name == 'simulator' else [])})
     if with_rviz:
         from compass_walker.config import load_config
         from compass_walker.urdf import robot_description

@@ -32,7 +32,7 @@ def _by_name(plan):
 
 
 def test_arguments(launch):
-    assert list(launch.ARGUMENTS) == ["params_file", "namespace", "use_sim_time", "rviz", "record"]
+    assert list(launch.ARGUMENTS) == ["params_file", "namespace", "use_sim_time", "rviz", "record", "publish_clock"]
     tree = ast.parse(LAUNCH_FILE.read_text())
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "DeclareLaunchArgument"]
     assert len(calls) == 1  # one declaration per entry of ARGUMENTS, in generate_launch_description
@@ -52,12 +52,14 @@ def test_default_suite(launch):
 
 def test_namespace_record_and_rviz(launch):
     params = str(ROOT / "config" / "ctr_mu8.yaml")
-    plan = _by_name(launch.suite_plan(str(ROOT), params, "/w1", "false", "true", "true"))
+    plan = _by_name(launch.suite_plan(str(ROOT), params, "/w1", "false", "true", "true", "false"))
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer", "recorder", "robot_state_publisher",
                           "rviz2"]
     assert {n["namespace"] for n in plan.values()} == {"w1"}
     remaps = dict(plan["simulator"]["remappings"])
-    assert remaps["/walker/state"] == "walker/state" and "/clock" not in remaps and "/tf" not in remaps
+    assert remaps["/walker/state"] == "walker/state" and "/tf" not in remaps
+    assert remaps["/clock"] == "clock"  # publish_clock:=false: off the global /clock
+    assert "/clock" not in dict(plan["controller"]["remappings"])
     assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": False, "frame_prefix": "w1/"}
     assert plan["recorder"]["parameters"] == [{"use_sim_time": False}, params]

@@ -39,7 +39,8 @@ def test_generate_launch_description():
     description = module.generate_launch_description()
     assert isinstance(description, LaunchDescription)
     args = [e for e in description.entities if isinstance(e, DeclareLaunchArgument)]
-    assert [a.name for a in args] == ['params_file', 'namespace', 'use_sim_time', 'rviz', 'record']
+    assert [a.name for a in args] == ['params_file', 'namespace', 'use_sim_time', 'rviz', 'record',
+                                      'publish_clock']
     assert all(a.default_value is not None for a in args)
     # the nodes come from suite_plan (tested without launch in test/test_launch.py)
     assert [type(e) for e in description.entities[len(args):]] == [OpaqueFunction]
