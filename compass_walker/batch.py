@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import chebyshev
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from . import dop853_tableau as _dop
 from .controllers import (
     ConstantTorqueRatio,
     Controller,
@@ -38,18 +38,24 @@ ArrayLaw = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple]
 """(theta1, theta2, dtheta1, dtheta2) arrays -> (u1, u2, singular mask)."""
 
 _NS = _dop.N_STAGES
-_A = [np.asarray(_dop.A[i, :i], dtype=float) for i in range(_NS)]
-_B, _E3, _E5 = (np.asarray(v, dtype=float)[:_NS] for v in (_dop.B, _dop.E3, _dop.E5))
+
+
+def _row(coefficients: dict[int, float], n: int) -> np.ndarray:
+    """A tableau row {stage: coefficient} as a dense vector over ``n`` stages."""
+    return np.array([coefficients.get(j, 0.0) for j in range(n)])
+
+
+_A = [_row(_dop.A[i], i) for i in range(_NS)]
+_B, _E3, _E5 = (_row(c, _NS) for c in (_dop.B, _dop.E3, _dop.ER))
 
 
 # ---- control laws and dynamics on arrays -----------------------------------------------------
 def _on_arrays(fn: Callable, fallback: Callable, nargs: int) -> Callable:
     """``fn`` if it evaluates on numpy arrays (e.g. a linearised model's constant Jacobian), else
-    ``fallback``, its array form built on the model's array API."""
-    probe = np.array([0.1, 0.2])
+    ``fallback``, its array form built on the model's array API (a float-only ``fn``, using
+    ``math``, raises TypeError on an array)."""
     try:
-        out = fn(*(probe,) * nargs)
-        np.broadcast_arrays(*np.atleast_1d(*out)) if isinstance(out, tuple) else np.asarray(out, dtype=float)
+        fn(*(np.array([0.1, 0.2]),) * nargs)
     except TypeError:
         return fallback
     return fn
@@ -61,12 +67,18 @@ def _com_x_rates(model: CompassModel) -> tuple[Callable, Callable]:
         J = model.com_jacobian(np.stack([t1, t2], -1))
         return J[..., 0, 0], J[..., 0, 1]
 
-    jx = _on_arrays(model.jx, jx_arrays, 2)
+    def jx_base(t1: np.ndarray, t2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        j = model._jac(t1, np.sin(t1), np.cos(t1), 0.0, np.cos(t2))  # CompassModel.jx on arrays
+        return j[0], j[1]
+
+    jx = jx_base if type(model).jx is CompassModel.jx else _on_arrays(model.jx, jx_arrays, 2)
 
     def xg_dot_arrays(t1: np.ndarray, t2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
         j1, j2 = jx(t1, t2)
         return j1 * d1 + j2 * d2
 
+    if type(model).xg_dot is CompassModel.xg_dot:
+        return jx, xg_dot_arrays
     return jx, _on_arrays(model.xg_dot, xg_dot_arrays, 4)
 
 
@@ -108,12 +120,13 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
             dH = d1 - d2
             return np.zeros_like(t1), k * xg_dot(t1, t2, d1, d2) / dH, np.abs(dH) < tol
         return uvpdw
-    if isinstance(controller, VirtualAnkle):  # Eq. 34
-        inner, kR = array_law(controller.hip_law, model), p.M * p.R * p.g
+    if isinstance(controller, VirtualAnkle):  # Eq. 34; -M g h'(theta1) for a general convex foot
+        inner, k, R, support = array_law(controller.hip_law, model), p.M * p.g, model.foot.radius, model.foot.support_sc
 
         def ankle(t1, t2, d1, d2):
             u1, u2, bad = inner(t1, t2, d1, d2)
-            return u1 - kR * np.sin(t1), u2, bad
+            s = np.sin(t1)
+            return u1 - (k * R * s if R is not None else k * support(t1, s, np.cos(t1))[1]), u2, bad
         return ankle
     if isinstance(controller, Saturated):
         inner = array_law(controller.law, model)
@@ -136,20 +149,36 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
     return per_lane
 
 
+def _inertia_and_bias(model: CompassModel) -> Callable:
+    """y (4, n) -> (M11, M12, M22, h1, h2) from the model's array API (``mass_matrix``, ``bias``).
+
+    Where both are the base class's, they are one ``_terms`` evaluation each; it is then done once.
+    """
+    base = CompassModel.mass_matrix, CompassModel.bias
+    if (type(model).mass_matrix, type(model).bias) == base:
+        def once(y: np.ndarray) -> tuple:
+            return model._terms(*model._trig(y[:2].T), y[2], y[3])
+        return once
+
+    def public(y: np.ndarray) -> tuple:
+        M, h = model.mass_matrix(y[:2].T), model.bias(y.T)
+        return M[:, 0, 0], M[:, 0, 1], M[:, 1, 1], h[:, 0], h[:, 1]
+    return public
+
+
 def _dynamics(model: CompassModel, law: ArrayLaw) -> Callable:
     """y (4, n) -> (ddtheta (2, n), singular mask): M(theta) ddtheta = S u - h (Eqs. 1, 25)."""
+    terms = _inertia_and_bias(model)
+
     def f(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u1, u2, bad = law(y[0], y[1], y[2], y[3])
         if not bad.size:
             bad = np.zeros(y.shape[1], dtype=bool)
-        yt = y.T
-        M = model.mass_matrix(yt[:, :2])
-        h = model.bias(yt)
-        r1 = u1 + u2 - h[:, 0]  # S u = (u1 + u2, -u2)
-        r2 = -u2 - h[:, 1]
-        M11, M12, M21, M22 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
-        det = M11 * M22 - M12 * M21
-        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M21 * r1) / det]), bad
+        M11, M12, M22, h1, h2 = terms(y)
+        r1 = u1 + u2 - h1  # S u = (u1 + u2, -u2)
+        r2 = -u2 - h2
+        det = M11 * M22 - M12 * M12
+        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M12 * r1) / det]), bad
     return f
 
 
@@ -289,10 +318,14 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
     h = np.empty(n)
     for i in range(n):  # the scalar path's first step (once per lane)
         if not bad[i]:
-            h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+            try:
+                h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+            except ControllerSingularity:
+                bad[i] = True
     t = np.zeros(n)
     t_step = np.zeros(n)
     err_prev = np.ones(n)
+    effort = np.zeros(n, dtype=int)  # integrator steps in the current walking step
     walked = np.zeros(n, dtype=int)
     out = BatchWalk(x_plus=np.full((steps, n, 4), np.nan), period=np.full((steps, n), np.nan),
                     steps_walked=walked, failure=np.full(n, "", dtype=object), failure_time=np.full(n, np.nan),
@@ -315,22 +348,32 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
         while active.any():
             L = np.flatnonzero(active & ~parked)
             if L.size:
-                ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail)
+                L, ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol,
+                                                    hip_guard, fail)
                 E = L[ev]
                 park_y[:, E], park_a[:, E], park_h[E], park_y1[:, E] = yL[:, ev], aL[:, ev], hh[ev], y_new[:, ev]
                 parked[E] = True
             P = np.flatnonzero(parked)
             if P.size and (P.size == L.size or P.size >= 0.25 * np.count_nonzero(active)):
                 parked[P] = False
+                effort[P] = 0
                 _heel_strikes(f, impact, P, park_y[:, P], park_a[:, P], park_h[P], park_y1[:, P], t, t_step, y, a,
                               walked, out, fail, steps, stop, active)
     return out
 
 
-def _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fail):
-    """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the event mask and
-    the step's start and end states, so the heel strikes can be located later in bulk."""
+def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_guard, fail):
+    """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the lanes that
+    attempted it, the event mask and the step's start and end states, so that the heel strikes can
+    be located later in bulk."""
+    effort[L] += 1
+    over = effort[L] > tol.max_integrator_steps
+    if over.any():
+        fail(L[over], FailureKind.EFFORT_LIMIT, t[L[over]], y[:, L[over]])
+        L = L[~over]
     yL, aL, hh = y[:, L], a[:, L], h[L]
+    if not L.size:
+        return L, np.zeros(0, dtype=bool), yL, aL, hh, yL
     y_new, a_new, err, sing = _dop853(f, yL, aL, hh, rtol, atol)
     if sing.any():
         fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing])
@@ -369,7 +412,7 @@ def _advance(f, L, y, a, h, t, t_step, err_prev, rtol, atol, tol, hip_guard, fai
     late = A[t[A] - t_step[A] > tol.max_step_time]
     if late.size:
         fail(late, FailureKind.NO_HEEL_STRIKE, t[late], y[:, late])
-    return ev, yL, aL, hh, y_new
+    return L, ev, yL, aL, hh, y_new
 
 
 def _hip_guard(model: CompassModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:

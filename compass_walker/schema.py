@@ -63,6 +63,9 @@ class Param:
     """Extra text for the docs' "at run time" column."""
     cli: str = ""
     """The command-line option (``--name`` if empty and ``cli`` is in ``where``)."""
+    parse: str = ""
+    """``module:function`` of the package that further validates a value of the right type (its
+    ValueError message, which names the problem, is raised with the parameter's name)."""
 
     @property
     def allowed(self) -> tuple[Any, ...] | None:
@@ -97,6 +100,13 @@ class Param:
             out = None
         if out is None:
             raise ValueError(f"{self.name} must be {self.expected()} (got {_show(value)})")
+        if self.parse and out != self.default:
+            module, function = self.parse.split(":")
+            try:
+                getattr(importlib.import_module(f"compass_walker.{module}"), function)(out)
+            except ValueError as exc:
+                text = str(exc)
+                raise ValueError(text if text.startswith(self.name) else f"{self.name}: {text}") from None
         return out
 
     def expected(self) -> str:
@@ -163,9 +173,9 @@ _LAW = ("config", "cli", *WALKER_NODES)
 _RUN = ("config", "simulator")
 
 PARAMETERS: dict[str, Param] = {p.name: p for p in (
-    Param("model", "string", "flat", "", "walker model", ("config", "cli", *WALKER_NODES),
+    Param("model", "string", "semicircular", "", "walker model", ("config", "cli", *WALKER_NODES),
           choices=_registry("models", "MODEL_NAMES")),
-    Param("law", "string", "ctr", "", "control law (and valid for the model)", _LAW,
+    Param("law", "string", "uvpdw", "", "control law (and valid for the model)", _LAW,
           choices=_registry("controllers", "LAW_NAMES"), runtime=("controller",), cli="--control"),
     Param("mH", "double", 10.0, "kg", "hip mass (Table I)", _WALKER, (1e-3, 1e4)),
     Param("m", "double", 5.0, "kg", "leg mass (Table I)", _WALKER, (1e-3, 1e4)),
@@ -173,6 +183,10 @@ PARAMETERS: dict[str, Param] = {p.name: p for p in (
     Param("b", "double", 0.5, "m", "hip to leg mass (Table I)", _WALKER, (1e-3, 100.0)),
     Param("R", "double", 0.0, "m", "foot radius (Fig. 7), 0 = point/flat feet", _WALKER, (0.0, 100.0),
           constraint="<= a + b"),
+    Param("foot", "string", "", "", "foot profile: point, circle:R, ellipse:RX,RZ (RZ along the leg), "
+          "fourier:C0,C1,... (radius of curvature sum Ck cos(k psi)) or file:PATH (docs/feet.md); "
+          "empty = a circle of radius R", ("config", "cli", *WALKER_NODES),
+          constraint="convex and symmetric, with R = 0 unless a circle of radius R", parse="feet:parse_foot"),
     Param("g", "double", 9.81, "m/s^2", "gravitational acceleration", _WALKER, (0.1, 100.0)),
     Param("slope", "double", 0.0, "rad", "ground inclination, > 0 descends in +X", _LAW, (-0.5, 0.5)),
     Param("phi", "double", 0.01, "rad", "virtual slope angle of (U)VPDW", _LAW, (-0.2, 0.2),
@@ -242,6 +256,20 @@ def check(name: str, value: Any) -> Any:
     return PARAMETERS[name].check(value)
 
 
+def descriptor_fields(name: str, read_only: bool, note: str = "") -> dict[str, Any]:
+    """A ROS ParameterDescriptor as plain values: a finite range becomes a FloatingPointRange or an
+    IntegerRange, everything else the ``additional_constraints`` text (ros/params.py builds it)."""
+    spec = PARAMETERS[name]
+    finite = spec.range is not None and math.isfinite(spec.range[1])
+    unit = f" ({spec.unit})" if spec.unit else ""
+    constraints = "" if finite and spec.allowed is None and not spec.constraint else spec.range_text()
+    return {"name": name, "type": spec.kind, "read_only": read_only,
+            "description": spec.description + unit + (f"; {note}" if note else ""),
+            "additional_constraints": constraints,
+            "floating_point_range": spec.range if finite and spec.kind == "double" else None,
+            "integer_range": spec.range if finite and spec.kind == "integer" else None}
+
+
 def _doc_default(value: Any) -> str:
     if isinstance(value, bool):
         return str(value).lower()
@@ -265,8 +293,8 @@ def require_state(name: str, value: Any) -> tuple[float, float, float, float]:
 
 def markdown_table() -> str:
     """The README's ROS parameter table: one row per parameter, from ``PARAMETERS``."""
-    rows = ["| parameter | type, unit | default | range / allowed | nodes | at run time |",
-            "| --- | --- | --- | --- | --- | --- |"]
+    rows = ["| parameter | type, unit | default | range / allowed | nodes | at run time | meaning |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
     for p in PARAMETERS.values():
         nodes = [n for n in NODES if n in p.where]
         unit = f", {p.unit}" if p.unit else ""
@@ -277,7 +305,8 @@ def markdown_table() -> str:
             at_run += "; others: read-only"
         at_run += f" ({p.remark})" if p.remark else ""
         where = "all" if set(WALKER_NODES) <= set(nodes) and len(nodes) == 3 else ", ".join(nodes)
-        rows.append(f"| `{p.name}` | {kind}{unit} | {dflt} | {p.range_text()} | {where} | {at_run} |")
+        rows.append(f"| `{p.name}` | {kind}{unit} | {dflt} | {p.range_text()} | {where} | {at_run} | "
+                    f"{p.description.replace('|', '&#124;')} |")
     return "\n".join(rows)
 
 
