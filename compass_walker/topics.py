@@ -129,13 +129,6 @@ TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "", "odom -> base_link, the floating
 VIEW_TOPICS: tuple[Topic, ...] = (ROBOT_DESCRIPTION, MARKERS, TF)
 """Observation outputs for RViz: derived from the config and the states, so not recorded (``key`` '')."""
 
-
-def namespace_remaps() -> list[tuple[str, str]]:
-    """``(absolute, relative)`` remapping rules that put every topic but /clock and /tf into the
-    node's namespace: what the launch file passes with ``namespace:=`` to nodes that still open
-    the default-namespace names (``-r /walker/state:=walker/state`` ...)."""
-    return [(t.name, t.ros_name) for t in TOPICS + VIEW_TOPICS if t.name != t.ros_name]
-
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""
 

@@ -23,8 +23,8 @@ Launch arguments (``name:=value``):
 
 * ``params_file``: ROS 2 parameter YAML (``/**: ros__parameters: ...``) for every node; default
   the package's ``config/uvpdw.yaml`` (Fig. 8).
-* ``namespace``: push every node into this namespace, with its topics (remapped into it, but
-  ``/clock`` and ``/tf``) and services, so several suites run in one graph; their TF frames get
+* ``namespace``: push every node into this namespace (its topics and services are relative;
+  ``/clock`` and ``/tf`` stay global), so several suites run in one graph; their TF frames get
   the prefix ``<namespace>/`` (``w1/odom``, ``w1/base_link``, ...).
 * ``use_sim_time``: the nodes other than the simulator (which publishes ``/clock``) follow
   simulation time; default true.
@@ -72,24 +72,20 @@ def frame_prefix(namespace):
 def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='false',
                record='false', publish_clock='true'):
     """Return the nodes to start: dicts of launch_ros Node arguments."""
-    from compass_walker.topics import namespace_remaps
-
     params_file = params_file or os.path.join(share, 'config', 'uvpdw.yaml')
     sim_time, with_rviz, with_recorder = (
         _flag(use_sim_time, 'use_sim_time'), _flag(rviz, 'rviz'), _flag(record, 'record'))
     prefix, ns = frame_prefix(namespace), namespace.strip('/')
     listeners = len(CORE_NODES) - 1 + with_recorder
-    remaps = namespace_remaps() if ns else []  # the suite's topics into its namespace
-    # publish_clock:=false moves this simulator's clock off the global /clock (to <ns>/clock)
-    clock = [] if _flag(publish_clock, 'publish_clock') else [('/clock', 'clock')]
+    clock = _flag(publish_clock, 'publish_clock')
     nodes = []
     for name in CORE_NODES + ('visualizer',) + (('recorder',) if with_recorder else ()):
-        params = [{'wait_for_subscribers': listeners} if name == 'simulator'
+        params = [{'wait_for_subscribers': listeners, 'publish_clock': clock}
+                  if name == 'simulator'
                   else {'use_sim_time': sim_time, 'frame_prefix': prefix} if name == 'visualizer'
                   else {'use_sim_time': sim_time}]
         nodes.append({'package': PACKAGE, 'executable': name, 'name': name, 'namespace': ns,
-                      'parameters': params + [params_file], 'arguments': [],  # the file wins
-                      'remappings': remaps + (clock if name == 'simulator' else [])})
+                      'parameters': params + [params_file], 'arguments': []})  # the file wins
     if with_rviz:
         from compass_walker.config import load_config
         from compass_walker.urdf import robot_description

@@ -43,9 +43,9 @@ def test_default_suite(launch):
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer"]
     default = str(ROOT / "config" / "uvpdw.yaml")
     for node in plan.values():
-        assert node["package"] == "compass_walker" and node["namespace"] == "" and node["remappings"] == []
+        assert node["package"] == "compass_walker" and node["namespace"] == ""
         assert node["parameters"][-1] == default  # the file overrides the launch defaults
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2, "publish_clock": True}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": True, "frame_prefix": ""}
     assert plan["controller"]["parameters"][0] == {"use_sim_time": True}
 
@@ -56,11 +56,7 @@ def test_namespace_record_and_rviz(launch):
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer", "recorder", "robot_state_publisher",
                           "rviz2"]
     assert {n["namespace"] for n in plan.values()} == {"w1"}
-    remaps = dict(plan["simulator"]["remappings"])
-    assert remaps["/walker/state"] == "walker/state" and "/tf" not in remaps
-    assert remaps["/clock"] == "clock"  # publish_clock:=false: off the global /clock
-    assert "/clock" not in dict(plan["controller"]["remappings"])
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3, "publish_clock": False}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": False, "frame_prefix": "w1/"}
     assert plan["recorder"]["parameters"] == [{"use_sim_time": False}, params]
     rsp = plan["robot_state_publisher"]["parameters"][0]

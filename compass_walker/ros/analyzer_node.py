@@ -30,7 +30,7 @@ from compass_walker.components.analyzer import AnalyzerCore
 from compass_walker.components.messages import AppliedTorque, Command
 from compass_walker.gait import StepRecord
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
-from compass_walker.topics import VIRTUAL_GRAVITY
+from compass_walker.topics import ros_name, VIRTUAL_GRAVITY
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -53,7 +53,7 @@ class AnalyzerNode(Node):
         self.core = AnalyzerCore(self.config)
         self.report = Reporter(self)
         self.out = Outputs(self, (VIRTUAL_GRAVITY, GAIT_METRICS))
-        needed = [(topic, self.create_subscription(topic_class(topic), topic, callback,
+        needed = [(topic, self.create_subscription(topic_class(topic), ros_name(topic), callback,
                                                    qos(topic)))
                   for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
                                           (APPLIED_TORQUE.name, self._on_applied),

@@ -48,7 +48,7 @@ class ControllerNode(Node):
         self.out = Outputs(self, (CONTROLLER_TORQUE, CONTROLLER_COMMANDS, GAIT_FAILURE))
         self.report = Reporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.name,
+        self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.ros_name,
                                  self._on_state, qos(WALKER_STATE.name))
         self._failed_at = None
         config = self.core.config

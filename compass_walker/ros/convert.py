@@ -28,7 +28,7 @@ import re
 import time
 
 from compass_walker.components.messages import Command, HeelStrike, Notice, Throttle, WalkerState
-from compass_walker.topics import NS_PER_S, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
+from compass_walker.topics import NS_PER_S, ros_name, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 STREAM_DEPTH = 5000
@@ -96,7 +96,7 @@ class Outputs:
 
     def __init__(self, node, topics):
         self.publishers = {
-            topic.name: node.create_publisher(topic_class(topic.name), topic.name,
+            topic.name: node.create_publisher(topic_class(topic.name), topic.ros_name,
                                               qos(topic.name))
             for topic in topics}
 
@@ -143,7 +143,7 @@ class Reporter:
 def matched_publishers(node, subscription, topic):
     """Return the publishers matched with ``subscription`` (graph count where rclpy lacks it)."""
     count = getattr(subscription, 'get_publisher_count', None)
-    return count() if count is not None else node.count_publishers(topic)
+    return count() if count is not None else node.count_publishers(ros_name(topic))
 
 
 class StateGate:
@@ -174,7 +174,7 @@ class StateGate:
     def _subscribe(self):
         topic = WALKER_STATE.name
         self.subscription = self.node.create_subscription(
-            topic_class(topic), topic, self.callback, qos(topic), raw=self.raw)
+            topic_class(topic), ros_name(topic), self.callback, qos(topic), raw=self.raw)
         if self.timer is not None:
             self.node.get_logger().info(
                 f'{", ".join(t for t, _ in self.needed)} connected: subscribed to {topic}')

@@ -97,7 +97,7 @@ class RecorderNode(Node):
             if topic.name == WALKER_STATE.name:
                 continue
             subscriptions[topic.name] = self.create_subscription(
-                topic_class(topic.name), topic.name, self._callback(topic.name),
+                topic_class(topic.name), topic.ros_name, self._callback(topic.name),
                 qos(topic.name), raw=True)
         self.gate = StateGate(
             self, self._callback(WALKER_STATE.name),

@@ -43,9 +43,9 @@ import time
 from compass_walker.components.protocol import SimulatorProtocol
 from compass_walker.topics import APPLIED_TORQUE, CLOCK, config_fields, CONTROLLER_COMMANDS
 from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES
-from compass_walker.topics import WALKER_CONFIG, WALKER_STATE
+from compass_walker.topics import ros_name, WALKER_CONFIG, WALKER_STATE
 from compass_walker_msgs.srv import Reset
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -71,12 +71,16 @@ class SimulatorNode(Node):
                        defaults=defaults)
         config = params.walker_config(self, CONFIG_NAMES)
         self.wait_for = self.get_parameter('wait_for_subscribers').value
+        self.declare_parameter('publish_clock', True, ParameterDescriptor(
+            description='publish /clock (global: with several simulators in one graph, only one '
+                        'should)', read_only=True))
+        clock = (CLOCK,) if self.get_parameter('publish_clock').value else ()
         self.run = SimulatorProtocol(
             config, config.initial_state or None, lockstep=config.lockstep,
             real_time_factor=config.real_time_factor, steps=config.steps,
             timeout=self.get_parameter('lockstep_timeout').value)
         self.report = Reporter(self)
-        self.out = Outputs(self, (WALKER_CONFIG, CLOCK, WALKER_STATE, JOINT_STATES,
+        self.out = Outputs(self, (WALKER_CONFIG, *clock, WALKER_STATE, JOINT_STATES,
                                   APPLIED_TORQUE, HEEL_STRIKE, GAIT_FAILURE))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.torque_sub = self._subscribe(CONTROLLER_TORQUE.name, self._on_torque)
@@ -102,7 +106,7 @@ class SimulatorNode(Node):
             + (f' and a publisher of {CONTROLLER_TORQUE.name}' if run.lockstep else ''))
 
     def _subscribe(self, topic, callback):
-        return self.create_subscription(topic_class(topic), topic, callback, qos(topic))
+        return self.create_subscription(topic_class(topic), ros_name(topic), callback, qos(topic))
 
     def _send(self, items):
         self.out.send(items, self.report)

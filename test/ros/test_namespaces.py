@@ -15,9 +15,9 @@
 """
 Two suites in one graph, namespaces /w1 and /w2, walking with different phi.
 
-Each node runs with ``-r __ns:=/wN`` and the remapping rules of
-``compass_walker.topics.namespace_remaps`` (what ``walker.launch.py namespace:=wN`` passes);
-only /w1's simulator publishes /clock (/w2's is remapped out of the way).
+Each node runs with ``-r __ns:=/wN`` (what ``walker.launch.py namespace:=wN`` does): the nodes'
+topic names are relative, /clock is global, and only /w1's simulator publishes it
+(``publish_clock:=false`` in /w2).
 """
 
 import functools
@@ -25,7 +25,7 @@ import functools
 import compass_walker
 from compass_walker.components.runner import run_lockstep
 from compass_walker.ros.convert import message_class, STREAM_QOS
-from compass_walker.topics import CLOCK, GAIT_FAILURE, GAIT_METRICS, namespace_remaps
+from compass_walker.topics import CLOCK, GAIT_FAILURE, GAIT_METRICS
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from walker_suite import as_dicts, config, limit_cycle_errors, max_relative_difference, metrics_of
 from walker_suite import PRESET, SAME_RUN_RTOL, SAMPLING_BOUND
@@ -37,14 +37,13 @@ SUITES = {'/w1': 0.01, '/w2': 0.015}  # namespace: phi
 
 
 def _start(start_node, ns, phi):
-    remaps = {'__ns': ns, **dict(namespace_remaps())}
+    remaps = {'__ns': ns}
     parameters = {'control_period': DT, 'steps': STEPS, 'phi': phi}
     procs = {name: start_node(name, params_file=PRESET, parameters=parameters, remaps=remaps)
              for name in ('controller', 'analyzer')}
-    clock = {} if ns == '/w1' else {CLOCK.name: 'clock'}  # one /clock in the graph
     procs['simulator'] = start_node(
-        'simulator', params_file=PRESET, remaps={**remaps, **clock},
-        parameters={**parameters, 'wait_for_subscribers': 3})
+        'simulator', params_file=PRESET, remaps=remaps,
+        parameters={**parameters, 'wait_for_subscribers': 3, 'publish_clock': ns == '/w1'})
     return procs
 
 
