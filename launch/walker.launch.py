@@ -23,15 +23,17 @@ Launch arguments (``name:=value``):
 
 * ``params_file``: ROS 2 parameter YAML (``/**: ros__parameters: ...``) for every node; default
   the package's ``config/uvpdw.yaml`` (Fig. 8).
-* ``namespace``: push every node into this namespace (topics and services are relative), so
-  several suites run in one graph; their TF frames get the prefix ``<namespace>/``
-  (``w1/odom``, ``w1/base_link``, ...).
+* ``namespace``: push every node into this namespace (its topics and services are relative;
+  ``/clock`` and ``/tf`` stay global), so several suites run in one graph; their TF frames get
+  the prefix ``<namespace>/`` (``w1/odom``, ``w1/base_link``, ...).
 * ``use_sim_time``: the nodes other than the simulator (which publishes ``/clock``) follow
   simulation time; default true.
 * ``rviz``: also start robot_state_publisher with the walker's URDF (generated from
   ``params_file`` by compass_walker.urdf) and rviz2 with the package's ``rviz/walker.rviz``.
   The ``visualizer`` node (robot_description, TF odom -> base_link, markers) always runs.
 * ``record``: also start the ``recorder`` node (a rosbag2 bag of every topic).
+* ``publish_clock``: default true; with several suites in one graph, give all but one
+  ``publish_clock:=false`` so that one simulator drives ``/clock``.
 
 The simulator waits for the /walker/state subscribers that must see every state (controller,
 analyzer and the recorder; not the visualizer) before the first state, unless the file sets
@@ -50,6 +52,7 @@ ARGUMENTS = {
     'use_sim_time': ('true', 'nodes other than the simulator follow /clock'),
     'rviz': ('false', 'start robot_state_publisher and rviz2 with the walker'),
     'record': ('false', 'start the recorder node (a rosbag2 bag of every topic)'),
+    'publish_clock': ('true', 'the simulator publishes /clock; false for all suites but one'),
 }
 
 
@@ -67,16 +70,18 @@ def frame_prefix(namespace):
 
 
 def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='false',
-               record='false'):
+               record='false', publish_clock='true'):
     """Return the nodes to start: dicts of launch_ros Node arguments."""
     params_file = params_file or os.path.join(share, 'config', 'uvpdw.yaml')
     sim_time, with_rviz, with_recorder = (
         _flag(use_sim_time, 'use_sim_time'), _flag(rviz, 'rviz'), _flag(record, 'record'))
     prefix, ns = frame_prefix(namespace), namespace.strip('/')
     listeners = len(CORE_NODES) - 1 + with_recorder
+    clock = _flag(publish_clock, 'publish_clock')
     nodes = []
     for name in CORE_NODES + ('visualizer',) + (('recorder',) if with_recorder else ()):
-        params = [{'wait_for_subscribers': listeners} if name == 'simulator'
+        params = [{'wait_for_subscribers': listeners, 'publish_clock': clock}
+                  if name == 'simulator'
                   else {'use_sim_time': sim_time, 'frame_prefix': prefix} if name == 'visualizer'
                   else {'use_sim_time': sim_time}]
         nodes.append({'package': PACKAGE, 'executable': name, 'name': name, 'namespace': ns,
