@@ -57,7 +57,7 @@ def _client(address: str, timeout: float) -> Any:
 @contextmanager
 def executor(scheduler: str | None = None, jobs: int = 1, timeout: float = 30.0) -> Iterator[cf.Executor]:
     """An executor for independent tasks: the Dask cluster at ``scheduler``, else ``jobs`` local
-    processes (1 = this process; the workers end with this process, :mod:`compass_walker.pools`)."""
+    processes (1 = this process)."""
     if check_scheduler(scheduler) is not None:
         client = _client(scheduler, timeout)
         try:
@@ -67,7 +67,7 @@ def executor(scheduler: str | None = None, jobs: int = 1, timeout: float = 30.0)
     elif jobs == 1:
         yield _InProcess()
     else:
-        with process_pool(jobs) as pool:
+        with process_pool(jobs) as pool:  # workers end with this process
             yield pool
 
 

@@ -12,7 +12,7 @@ from compass_walker.bags import record_lockstep
 from compass_walker.bags.cdr import compile_encoder
 from compass_walker.bags.convert import to_message
 from compass_walker.bags.typestore import build_typestore
-from compass_walker.components.messages import GaitFailureEvent, HeelStrike, JointStates, VirtualGravity
+from compass_walker.components.messages import GaitFailureEvent, HeelStrike, JointStates, StampedVirtualGravity
 from compass_walker.config import load_config
 from compass_walker.topics import TOPIC_TYPES, TOPICS, WALKER_CONFIG, config_fields, stamp_ns, to_fields
 from compass_walker.virtual_gravity import VirtualGravitySample
@@ -62,7 +62,7 @@ def test_encoders_match_rosbags_on_unusual_values() -> None:
         GaitFailureEvent(4.5, 3, "", "", (1.0, 2.0, 3.0, 4.0)),
         JointStates(2.0, ("a", "bb", "ccc"), (1.0, 2.0, 3.0), (), (0.5,)),
         JointStates(2.0, (), (), (), ()),
-        VirtualGravity(3.25, vg),
+        StampedVirtualGravity(3.25, vg),
     ]
     fields = [(topic, f) for msg in messages for topic, f in to_fields(msg)]
     fields.append(("/walker/config", {"data": "x" * 5}))

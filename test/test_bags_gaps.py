@@ -19,9 +19,10 @@ from compass_walker.bags.analysis import replay
 from compass_walker.bags.reader import load
 from compass_walker.bags.sink import BagSink
 from compass_walker.cli import main
-from compass_walker.components.messages import AppliedTorque, GaitMetrics, HeelStrike, WalkerState
+from compass_walker.components.messages import AppliedTorque, HeelStrike, WalkerState
 from compass_walker.components.runner import run_lockstep
 from compass_walker.config import load_config
+from compass_walker.gait import StepRecord
 from compass_walker.topics import WALKER_CONFIG, config_fields
 
 REPO = Path(__file__).resolve().parents[1]
@@ -35,7 +36,7 @@ def config():
 
 
 @pytest.fixture(scope="module")
-def reference(config) -> tuple[list[GaitMetrics], list]:
+def reference(config) -> tuple[list[StepRecord], list]:
     """The in-process run: its metrics and every message it sends."""
     sent: list = []
     metrics, failure = run_lockstep(config, STEPS, sink=sent.append)

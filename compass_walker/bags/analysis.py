@@ -1,8 +1,9 @@
 """Offline analysis of a bag: the per-step gait metrics recomputed from the recorded raw streams.
 
-The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in stamp order
-through :class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node
-and of the standalone runner. Torques come from ``/walker/applied_torque`` (what the simulator
+The ``/walker/state``, torque and ``/walker/heel_strike`` messages are replayed in log-time order
+(run by run when the bag spans simulator resets), piece by piece between gaps, through
+:class:`~compass_walker.components.analyzer.AnalyzerCore`, the analyzer of the ROS node and of the
+standalone runner. Torques come from ``/walker/applied_torque`` (what the simulator
 held over each tick: exact in every mode); a bag without it falls back to the commands, held
 until the next (exact in lockstep): ``/controller/torque`` (stamped with the state they answer),
 else ``/controller/commands``, each command taken as the answer to the last state logged before
@@ -13,14 +14,16 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
 
 from ..components.analyzer import AnalyzerCore
-from ..components.messages import AppliedTorque, Command, GaitMetrics, HeelStrike, WalkerState
+from ..components.messages import AppliedTorque, Command, HeelStrike, WalkerState
 from ..config import WalkerConfig, load_config
+from ..gait import METRIC_FIELDS, StepRecord
 from ..topics import (
     APPLIED_TORQUE,
     CONTROLLER_COMMANDS,
@@ -38,10 +41,6 @@ from .reader import load
 CONFIG_GIVEN = "given"
 """``Replay.config_source`` when the caller passed the config (else the topic name)."""
 
-METRIC_FIELDS = ("period", "step_length", "com_advance", "speed", "specific_resistance",
-                 "restored_energy", "heel_strike_loss")
-"""The float fields of GaitMetrics compared by :func:`compare`."""
-
 
 @dataclass(frozen=True)
 class Replay:
@@ -57,7 +56,7 @@ class Replay:
     torque_topic: str
     torque_stamp_ns: np.ndarray
     torques: np.ndarray
-    metrics: list[GaitMetrics]
+    metrics: list[StepRecord]
     gaps: Gaps
 
 
@@ -88,38 +87,79 @@ def bag_config(data: BagData) -> WalkerConfig:
         raise BagContentError(data.path, f"its {WALKER_CONFIG.name} is not a valid configuration: {exc}") from exc
 
 
-def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray]:
-    """(topic used, stamps (N,) of the ticks held over / states answered, torques (N, 2)).
+def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+    """(topic used, stamps (N,) of the ticks held over / states answered, their log times (N,),
+    torques (N, 2)).
 
     ``/walker/applied_torque`` if it has messages; else ``/controller/torque``; else
     ``/controller/commands``, each command aligned to the last ``/walker/state`` whose log time
     is not later than its own (commands logged before any state are dropped).
     """
     if len(data.applied_torques):
-        return APPLIED_TORQUE.name, data.applied_torques.stamp_ns, data.applied_torques.u
+        stream = data.applied_torques
+        return APPLIED_TORQUE.name, stream.stamp_ns, stream.log_time_ns, stream.u
     if len(data.torques):
-        return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.u
+        return CONTROLLER_TORQUE.name, data.torques.stamp_ns, data.torques.log_time_ns, data.torques.u
     if len(data.commands):
         answered = np.searchsorted(data.state.log_time_ns, data.commands.log_time_ns, side="right") - 1
         keep = answered >= 0
-        return CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.u[keep]
+        return (CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.log_time_ns[keep],
+                data.commands.u[keep])
     raise BagContentError(data.path, f"holds no torques ({APPLIED_TORQUE.name}, {CONTROLLER_TORQUE.name} or "
                                      f"{CONTROLLER_COMMANDS.name})")
 
 
 def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
-    """Recompute the per-step metrics of a loaded bag (``config``: default the bag's own)."""
+    """Recompute the per-step metrics of a loaded bag (``config``: default the bag's own).
+
+    A bag spanning simulator resets is analysed run by run (:func:`runs`), each run's gaps apart.
+    """
     source = CONFIG_GIVEN if config is not None else WALKER_CONFIG.name
     config = config if config is not None else bag_config(data)
-    st, hs = data.state, data.heel_strikes
-    if not len(st):
+    if not len(data.state):
         raise BagContentError(data.path, f"holds no {WALKER_STATE.name} messages: nothing to analyse")
-    topic, torque_ns, u = torque_samples(data)
+    pieces = [_replay_run(run, config) for run in runs(data)]
+    topic = pieces[0][0]
+    gaps = Gaps(tuple(g for piece in pieces for g in piece[4].gaps), frozenset()) if len(pieces) > 1 \
+        else pieces[0][4]
+    return Replay(config, source, topic, np.concatenate([piece[1] for piece in pieces]),
+                  np.concatenate([piece[2] for piece in pieces]), [m for piece in pieces for m in piece[3]], gaps)
+
+
+def runs(data: BagData) -> list[BagData]:
+    """The bag cut where, in log-time order, the states' time goes back (a simulator reset): one
+    BagData per run with the streams the analysis reads; ``[data]`` when there is no reset."""
+    st = data.state
+    log = np.sort(st.log_time_ns, kind="stable")
+    stamps = st.stamp_ns[np.argsort(st.log_time_ns, kind="stable")]
+    cuts = log[np.flatnonzero(np.diff(stamps) < 0) + 1].tolist()
+    if not cuts:
+        return [data]
+    bounds = [-(2**63), *cuts, 2**63 - 1]
+    return [replace(data, **{key: _rows(getattr(data, key), lo, hi) for key in _RUN_STREAMS})
+            for lo, hi in pairwise(bounds)]
+
+
+_RUN_STREAMS = ("state", "heel_strikes", "applied_torques", "torques", "commands")
+
+
+def _rows(stream, lo: int, hi: int):
+    """The messages of ``stream`` logged in [lo, hi)."""
+    keep = (stream.log_time_ns >= lo) & (stream.log_time_ns < hi)
+    return replace(stream, **{f.name: getattr(stream, f.name)[keep] for f in fields(stream)})
+
+
+def _replay_run(data: BagData, config: WalkerConfig) -> tuple[str, np.ndarray, np.ndarray, list[StepRecord], Gaps]:
+    """(torque topic, torque stamps, torques, metrics, gaps) of one run."""
+    st, hs = data.state, data.heel_strikes
+    topic, torque_ns, torque_log_ns, u = torque_samples(data)
     gaps = find_gaps(data, config.control_period, topic, torque_ns)
-    # at equal stamps the lockstep loop sends a heel strike (ending a tick), then the state, then its torque
-    events = sorted([(t, 0, i) for i, t in enumerate(hs.stamp_ns.tolist()) if i not in gaps.bad_strikes]
-                    + [(t, 1, i) for i, t in enumerate(st.stamp_ns.tolist())]
-                    + [(t, 2, i) for i, t in enumerate(torque_ns.tolist())])
+    # in log-time order (as received); at equal times the lockstep loop sends a heel strike (ending a
+    # tick), then the state, then its torque
+    events = sorted([(log, 0, i, t) for i, (log, t) in enumerate(zip(hs.log_time_ns.tolist(), hs.stamp_ns.tolist()))
+                     if i not in gaps.bad_strikes]
+                    + [(log, 1, i, t) for i, (log, t) in enumerate(zip(st.log_time_ns.tolist(), st.stamp_ns.tolist()))]
+                    + [(log, 2, i, t) for i, (log, t) in enumerate(zip(torque_log_ns.tolist(), torque_ns.tolist()))])
     state_rows = list(zip(st.step_index.tolist(), st.stance_leg.tolist(), st.x.tolist(), st.com.tolist(),
                           st.com_velocity.tolist(), st.contact_x.tolist(), st.energy.tolist()))
     strike_rows = list(zip(hs.step_index.tolist(), hs.previous_stance_leg.tolist(), hs.new_stance_leg.tolist(),
@@ -127,16 +167,16 @@ def replay(data: BagData, config: WalkerConfig | None = None) -> Replay:
                            hs.energy_lost.tolist()))
     torques = u.tolist()
     applied = topic == APPLIED_TORQUE.name
-    metrics: list[GaitMetrics] = []
-    for piece, (first_ns, last_ns) in enumerate(segments(gaps)):  # replayed apart: no step spans a gap
+    metrics: list[StepRecord] = []
+    for first_ns, last_ns in segments(gaps):  # replayed apart: no step spans a gap
         analyzer = AnalyzerCore(config, torque_source="applied" if applied else "command")
-        for t_ns, kind, i in events:
+        for _, kind, i, t_ns in events:
             if first_ns <= t_ns <= last_ns:
                 rows = strike_rows if kind == 0 else state_rows if kind == 1 else torques
                 _feed(analyzer, seconds(t_ns), kind, rows[i], applied)
-        metrics += analyzer.metrics[1:] if piece else analyzer.metrics  # after a gap the first step is partial
+        metrics += analyzer.metrics  # after a gap, the step under way is partial: the analyzer leaves it out
     excluded = gaps.excluded_steps()
-    return Replay(config, source, topic, torque_ns, u, [m for m in metrics if m.step_index not in excluded], gaps)
+    return topic, torque_ns, u, [m for m in metrics if m.step_index not in excluded], gaps
 
 
 def _feed(analyzer: AnalyzerCore, t: float, kind: int, row: tuple | list, applied: bool) -> None:
@@ -154,7 +194,7 @@ def _feed(analyzer: AnalyzerCore, t: float, kind: int, row: tuple | list, applie
 
 
 def analyze(path: str | os.PathLike[str], config: WalkerConfig | str | os.PathLike[str] | None = None
-            ) -> list[GaitMetrics]:
+            ) -> list[StepRecord]:
     """The per-step gait metrics of the bag at ``path``, recomputed from its raw streams.
 
     ``config``: a :class:`WalkerConfig` or a params YAML path; default the bag's ``/walker/config``.
@@ -172,7 +212,7 @@ def _difference(a: float, b: float) -> float:
     return d if math.isfinite(d) else math.inf
 
 
-def compare(metrics: list[GaitMetrics], recorded: GaitMetricsStream) -> Comparison | None:
+def compare(metrics: list[StepRecord], recorded: GaitMetricsStream) -> Comparison | None:
     """Max difference between recomputed ``metrics`` and the recorded ones; None if none recorded."""
     if not len(recorded):
         return None

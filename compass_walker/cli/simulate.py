@@ -14,13 +14,14 @@ import csv
 import importlib.util
 import signal
 import sys
+import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..components.messages import GaitFailureEvent, GaitMetrics, HeelStrike, WalkerState
+from ..components.messages import GaitFailureEvent, HeelStrike, WalkerState
 from ..config import WalkerConfig
-from ..gait import GaitFailure
+from ..gait import GaitFailure, StepRecord
 from ..limit_cycle import DEFAULT_GUESSES
 from ..simulation import simulate
 from . import EXIT_BAD_INPUT, EXIT_OK
@@ -77,7 +78,7 @@ def print_failure(failure: GaitFailure | GaitFailureEvent) -> None:
 
 
 def _rows(result) -> list[tuple]:
-    return [(s.index, s.t_start, s.period, s.step_length, s.com_advance, s.speed, s.specific_resistance,
+    return [(s.step_index, s.t_start, s.period, s.step_length, s.com_advance, s.speed, s.specific_resistance,
              s.restored_energy, s.heel_strike_loss, s.x_plus[0], s.x_plus[2], s.x_plus[3]) for s in result.steps]
 
 
@@ -119,7 +120,7 @@ class _StepStarts:
 
     def __init__(self) -> None:
         self.starts: dict[int, tuple[float, tuple]] = {}
-        self.metrics: list[GaitMetrics] = []
+        self.metrics: list[StepRecord] = []
         self.signum: int | None = None
 
     def __call__(self, msg: object) -> None:
@@ -127,7 +128,7 @@ class _StepStarts:
             self.starts[msg.step_index] = (msg.t, tuple(msg.state))
         elif isinstance(msg, HeelStrike):
             self.starts[msg.step_index + 1] = (msg.t, tuple(msg.post_impact_state))
-        elif isinstance(msg, GaitMetrics):
+        elif isinstance(msg, StepRecord):
             self.metrics.append(msg)
         if self.signum is not None:
             raise Interrupted(self.signum)
@@ -135,10 +136,14 @@ class _StepStarts:
 
 @contextmanager
 def _signals_to(observer: _StepStarts) -> Iterator[None]:
-    """SIGINT and SIGTERM only mark ``observer``, which stops the run between two messages."""
+    """SIGINT and SIGTERM only mark ``observer``, which stops the run between two messages (in the
+    main thread; elsewhere Python cannot take signals and the defaults stay)."""
     def mark(signum: int, frame: object) -> None:
         observer.signum = signum
 
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     previous = {sig: signal.signal(sig, mark) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
