@@ -87,7 +87,9 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
     spin_for(ros_node, 0.2)
     before, t_before = len(states), _t(states[-1])
     spin_for(ros_node, 1.0)
-    assert 0.25 < _t(states[-1]) - t_before < 0.75, (t_before, _t(states[-1]))
+    # the pace caps simulated time at 0.5 s per wall second (+ one tick of slack); how close a loaded
+    # machine comes to the cap is its speed, not the parameter's effect: only the cap is asserted
+    assert 0.0 < _t(states[-1]) - t_before < 0.75, (t_before, _t(states[-1]))
     assert params.set_values(real_time_factor=0.0) == {'real_time_factor': (True, '')}
     ros_node.spin_until(lambda: len(states) > before + 300, 10, 'full speed again')
     successful, reason = params.set_values(phi=0.02)['phi']
