@@ -87,8 +87,8 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
     spin_for(ros_node, 0.2)
     before, t_before = len(states), _t(states[-1])
     spin_for(ros_node, 1.0)
-    # the pace caps simulated time at 0.5 s per wall second (+ one tick of slack); how close a loaded
-    # machine comes to the cap is its speed, not the parameter's effect: only the cap is asserted
+    # the pace caps simulated time at 0.5 s per wall second (+ slack); how close a loaded
+    # machine comes to the cap is its speed, not the parameter's effect: assert the cap only
     assert 0.0 < _t(states[-1]) - t_before < 0.75, (t_before, _t(states[-1]))
     assert params.set_values(real_time_factor=0.0) == {'real_time_factor': (True, '')}
     ros_node.spin_until(lambda: len(states) > before + 300, 10, 'full speed again')
