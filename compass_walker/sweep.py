@@ -25,6 +25,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from . import schema
 from .controllers import Controller, make_controller
 from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle
 from .models import CompassModel, make_model
@@ -43,12 +44,12 @@ class Sweep:
     values: tuple[float, ...]
     series_param: str | None = None
     series_values: tuple[float, ...] = (math.nan,)
-    model: str = "semicircular"
-    law: str = "uvpdw"
-    base: WalkerParams = field(default_factory=lambda: WalkerParams(R=0.5))
-    phi: float = 0.01
-    mu: float = 8.0
-    slope: float = 0.0
+    model: str = schema.default("model")
+    law: str = schema.default("law")
+    base: WalkerParams = field(default_factory=WalkerParams)
+    phi: float = schema.default("phi")
+    mu: float = schema.default("mu")
+    slope: float = schema.default("slope")
     hold: str = "M"
 
     def __post_init__(self) -> None:
@@ -381,5 +382,5 @@ def paper_sweep(figure: int, n: int) -> Sweep:
     if figure == 14:
         return Sweep("R", np.linspace(0.0, 1.0, n), "a", (0.3, 0.5, 0.7), phi=0.02)
     if figure == 15:
-        return Sweep("gamma", np.linspace(0.1, 12.0, n), "phi", PAPER_PHIS, hold="M")
+        return Sweep("gamma", np.linspace(0.1, 12.0, n), "phi", PAPER_PHIS, base=WalkerParams(R=0.5), hold="M")
     raise ValueError(f"figure must be 13, 14 or 15 (got {figure!r})")

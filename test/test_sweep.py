@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from compass_walker.cli import main
+from compass_walker.params import WalkerParams
 from compass_walker.sweep import (
     PAPER_PHIS,
     Progress,
@@ -21,6 +22,8 @@ from compass_walker.sweep import (
     summarize,
 )
 
+FIG8 = WalkerParams(R=0.5)
+"""Fig. 8's walker, the base of the gamma and phi studies."""
 GAMMAS = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0)
 
 
@@ -35,7 +38,7 @@ def fig13_rows():
 
 @pytest.fixture(scope="module")
 def fig15_rows():
-    return run_sweep(Sweep("gamma", GAMMAS, "phi", PAPER_PHIS))
+    return run_sweep(Sweep("gamma", GAMMAS, "phi", PAPER_PHIS, base=FIG8))
 
 
 def test_fig13_speed_rises_with_R_and_with_phi_where_all_walk(fig13_rows):
@@ -103,7 +106,7 @@ def test_fig15_speed_falls_with_gamma_only_beyond_a_peak(fig15_rows):
 
 def test_gamma_descriptors_do_not_depend_on_what_mass_is_held():
     """Scaling all masses leaves Eq. 25, Eq. 27 and the impact unchanged: only energies scale with M."""
-    rows = {hold: run_series(Sweep("gamma", (4.0,), hold=hold), math.nan)[0] for hold in ("M", "m")}
+    rows = {hold: run_series(Sweep("gamma", (4.0,), base=FIG8, hold=hold), math.nan)[0] for hold in ("M", "m")}
     a, b = rows["M"], rows["m"]
     assert (a.mH + 2 * a.m, b.mH + 2 * b.m) == pytest.approx((20.0, 30.0))
     for name in ("period", "speed", "step_length", "specific_resistance", "max_floquet", "heel_strike_loss_ratio"):
@@ -112,7 +115,7 @@ def test_gamma_descriptors_do_not_depend_on_what_mass_is_held():
 
 
 def test_sweep_settings():
-    spec = Sweep("a", (0.3, 0.7), "gamma", (1.0, 4.0))
+    spec = Sweep("a", (0.3, 0.7), "gamma", (1.0, 4.0), base=FIG8)
     p, phi, mu = spec.settings(4.0, 0.3)
     assert (p.a, p.b, p.l) == pytest.approx((0.3, 0.7, 1.0))
     assert (p.mH, p.m, p.M) == pytest.approx((40.0 / 3.0, 10.0 / 3.0, 20.0))
@@ -133,7 +136,7 @@ def test_continuation_is_followed_and_parallel_matches_serial():
 
 
 def test_a_sweep_without_series():
-    rows = run_sweep(Sweep("phi", (0.01, 0.02)))
+    rows = run_sweep(Sweep("phi", (0.01, 0.02), base=FIG8))
     assert [r.series_param for r in rows] == ["", ""] and all(math.isnan(r.series_value) for r in rows)
     (s,) = summarize(rows)
     assert (s["n_gaits"], s["gait_min"], s["gait_max"], s["below"], s["above"]) == (2, 0.01, 0.02, None, None)
