@@ -141,7 +141,7 @@ ROSDEP_KEYS = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib", "PIL": "python3-matplotlib",  # Pillow comes with matplotlib
     "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest", "sympy": "python3-sympy",
-    "catkin_pkg": "python3-catkin-pkg-modules", "urdf_parser_py": "urdfdom_py",
+    "catkin_pkg": "python3-catkin-pkg-modules", "urdf_parser_py": "urdfdom_py", "hypothesis": "python3-hypothesis",
 }
 # optional, imported only where used, not declared: Drake (its cross-check test skips without it),
 # imageio-ffmpeg (MP4 animations fall back to a system ffmpeg), dask.distributed (the scale
