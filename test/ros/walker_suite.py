@@ -102,14 +102,27 @@ def start_suite(start_node, parameters, extra_subscribers=0, own_subscribers=0,
     return procs
 
 
-def wait_for_metrics(ros_node, collector, count, procs, timeout=120.0):
-    """Spin until ``count`` gait metrics arrived; fail early if a node died."""
+def wait_for_metrics(ros_node, collector, count, procs, stall=120.0):
+    """
+    Spin until ``count`` gait metrics arrived; fail early if a node died.
+
+    No total deadline (a loaded machine makes a run slower, not wrong): it fails
+    when no collected topic received anything for ``stall`` seconds.
+    """
+    progress = {'total': -1, 'since': time.monotonic()}
+
     def done():
         for name, proc in procs.items():
             assert proc.running(), f'{name} exited with {proc.returncode}:\n{proc.log()}'
-        return len(collector[GAIT_METRICS.name]) >= count
+        total, now = sum(map(len, collector.messages.values())), time.monotonic()
+        if total != progress['total']:
+            progress.update(total=total, since=now)
+        metrics = len(collector[GAIT_METRICS.name])
+        assert now - progress['since'] < stall, \
+            f'nothing received for {stall} s; {metrics} of {count} gait metrics'
+        return metrics >= count
 
-    ros_node.spin_until(done, timeout, f'{count} gait metrics')
+    ros_node.spin_until(done, math.inf, f'{count} gait metrics')
     return [metrics_of(m) for m in collector[GAIT_METRICS.name]]
 
 
