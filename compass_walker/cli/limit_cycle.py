@@ -15,6 +15,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="post-impact initial guess; with --no-settle Newton starts right there")
     p.add_argument("--no-settle", action="store_true", help="skip the forward steps before Newton "
                    "(to converge to an unstable gait near --guess)")
+    p.add_argument("--no-continuation", action="store_true", help="if the direct search fails, do not "
+                   "continue the Table I gait of the same model and law to these parameters")
     p.add_argument("--json", action="store_true", help="print one JSON object (the default output)")
     p.set_defaults(run=run)
 
@@ -24,13 +26,15 @@ def run(args: argparse.Namespace) -> int:
     model, law = cfg.build()
     guess = args.guess or (list(cfg.initial_state) or None)
     try:
-        lc = find_limit_cycle(model, law, guess, settle_steps=0 if args.no_settle else 8)
+        lc = find_limit_cycle(model, law, guess, settle_steps=0 if args.no_settle else 8,
+                              continuation=not args.no_continuation)
     except NoGaitFound as exc:
-        print(dump_json({"error": "no gait found", "reason": exc.reason,
-                         "failure": exc.failure.kind.value if exc.failure else None}))
+        print(dump_json({"error": "no gait found", "reason": exc.reason, "kind": exc.kind,
+                         "failure": exc.failure.kind.value if exc.failure else None,
+                         "continuation_broke_at": exc.broke_at}))
         return EXIT_NO_GAIT
     out = lc.descriptors()
-    out.update(model=model.name, law=cfg.law, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,
+    out.update(model=model.name, law=cfg.law, foot=model.foot.spec, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,
                params=cfg.params.as_dict(), floquet_multipliers=[[float(v.real), float(v.imag)]
                                                                   for v in lc.floquet_multipliers],
                state_convention="[theta1 stance, theta2 swing, dtheta1, dtheta2] (rad, rad/s), "

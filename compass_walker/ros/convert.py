@@ -25,9 +25,10 @@ controller and the analyzer consume back into component dataclasses, with
 
 import importlib
 import re
+import time
 
-from compass_walker.components.messages import Command, HeelStrike, WalkerState
-from compass_walker.topics import NS_PER_S, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
+from compass_walker.components.messages import Command, HeelStrike, Notice, Throttle, WalkerState
+from compass_walker.topics import NS_PER_S, ros_name, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 STREAM_DEPTH = 5000
@@ -44,6 +45,9 @@ STREAM_QOS = QoSProfile(
 LATCHED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+THROTTLE_PERIOD = 1.0
+"""s: a case of warning or rejection is logged at most this often (with the count held back)."""
 
 _TOPIC = {topic.name: topic for topic in TOPICS}
 _SEQUENCE = re.compile(r'^sequence<(\w+)/(\w+)(?:, \d+)?>$')
@@ -87,18 +91,12 @@ def fill(msg, fields):
     return msg
 
 
-def to_messages(component_msg):
-    """Return ``[(topic, rclpy message), ...]`` for a component message, in publishing order."""
-    return [(topic, fill(topic_class(topic)(), fields))
-            for topic, fields in to_fields(component_msg)]
-
-
 class Outputs:
     """Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs."""
 
     def __init__(self, node, topics):
         self.publishers = {
-            topic.name: node.create_publisher(topic_class(topic.name), topic.name,
+            topic.name: node.create_publisher(topic_class(topic.name), topic.ros_name,
                                               qos(topic.name))
             for topic in topics}
 
@@ -109,15 +107,43 @@ class Outputs:
             if publisher is not None:
                 publisher.publish(fill(topic_class(topic)(), fields))
 
+    def send(self, items, report):
+        """Publish the component messages of ``items``; hand its Notices to ``report``."""
+        for item in items:
+            if isinstance(item, Notice):
+                report(item)
+            else:
+                self.publish(item)
+
     def publish_fields(self, topic, fields):
         """Publish ``fields`` (already in message form) on ``topic``."""
         self.publishers[topic].publish(fill(topic_class(topic)(), fields))
 
 
+class Reporter:
+    """Log the Notices of a node's components, each case (key) at most once per ``period`` s."""
+
+    def __init__(self, node, period=THROTTLE_PERIOD):
+        self.node, self.throttle = node, Throttle(period)
+
+    def __call__(self, notice):
+        admitted, held = self.throttle.admit(notice.key, time.monotonic())
+        if not admitted:
+            return
+        text = notice.text + (f' ({held} more since the last report)' if held else '')
+        logger = self.node.get_logger()  # one call site per severity: rclpy requires it
+        if notice.level == 'error':
+            logger.error(text)
+        elif notice.level == 'warning':
+            logger.warning(text)
+        else:
+            logger.info(text)
+
+
 def matched_publishers(node, subscription, topic):
     """Return the publishers matched with ``subscription`` (graph count where rclpy lacks it)."""
     count = getattr(subscription, 'get_publisher_count', None)
-    return count() if count is not None else node.count_publishers(topic)
+    return count() if count is not None else node.count_publishers(ros_name(topic))
 
 
 class StateGate:
@@ -148,7 +174,7 @@ class StateGate:
     def _subscribe(self):
         topic = WALKER_STATE.name
         self.subscription = self.node.create_subscription(
-            topic_class(topic), topic, self.callback, qos(topic), raw=self.raw)
+            topic_class(topic), ros_name(topic), self.callback, qos(topic), raw=self.raw)
         if self.timer is not None:
             self.node.get_logger().info(
                 f'{", ".join(t for t, _ in self.needed)} connected: subscribed to {topic}')
