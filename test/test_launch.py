@@ -32,7 +32,7 @@ def _by_name(plan):
 
 
 def test_arguments(launch):
-    assert list(launch.ARGUMENTS) == ["params_file", "namespace", "use_sim_time", "rviz", "record"]
+    assert list(launch.ARGUMENTS) == ["params_file", "namespace", "use_sim_time", "rviz", "record", "publish_clock"]
     tree = ast.parse(LAUNCH_FILE.read_text())
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "DeclareLaunchArgument"]
     assert len(calls) == 1  # one declaration per entry of ARGUMENTS, in generate_launch_description
@@ -45,18 +45,18 @@ def test_default_suite(launch):
     for node in plan.values():
         assert node["package"] == "compass_walker" and node["namespace"] == ""
         assert node["parameters"][-1] == default  # the file overrides the launch defaults
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 2, "publish_clock": True}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": True, "frame_prefix": ""}
     assert plan["controller"]["parameters"][0] == {"use_sim_time": True}
 
 
 def test_namespace_record_and_rviz(launch):
     params = str(ROOT / "config" / "ctr_mu8.yaml")
-    plan = _by_name(launch.suite_plan(str(ROOT), params, "/w1", "false", "true", "true"))
+    plan = _by_name(launch.suite_plan(str(ROOT), params, "/w1", "false", "true", "true", "false"))
     assert list(plan) == ["simulator", "controller", "analyzer", "visualizer", "recorder", "robot_state_publisher",
                           "rviz2"]
     assert {n["namespace"] for n in plan.values()} == {"w1"}
-    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3}
+    assert plan["simulator"]["parameters"][0] == {"wait_for_subscribers": 3, "publish_clock": False}
     assert plan["visualizer"]["parameters"][0] == {"use_sim_time": False, "frame_prefix": "w1/"}
     assert plan["recorder"]["parameters"] == [{"use_sim_time": False}, params]
     rsp = plan["robot_state_publisher"]["parameters"][0]
