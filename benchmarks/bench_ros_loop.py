@@ -149,7 +149,7 @@ def free_running(workdir: pathlib.Path, steps: int, executor: str) -> None:
               lockstep=False, real_time_factor=1.0, timeout=600.0)
     match = FINISHED.search(log)
     print(f"\nFree-running, real_time_factor 1, 1 ms, {executor} executor, {steps} steps: "
-          f"{match[1].strip(' ()') if match else 'no summary line'}")
+          f"{match[1].strip()[1:-1] if match else 'no summary line'}")
 
 
 def main() -> int:
