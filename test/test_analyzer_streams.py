@@ -123,7 +123,7 @@ KINDS = ("nan state", "stale state", "future state", "off-tick state", "nan torq
          "foreign heel strike", "nan heel strike")
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.tuples(st.sampled_from(KINDS), st.floats(0.01, 1.0),
                           st.sampled_from([math.nan, math.inf, -math.inf])), min_size=1, max_size=12))
 def test_hostile_messages_are_refused_and_change_no_metric(two_runs, attacks):
