@@ -22,7 +22,7 @@ from compass_walker.cli import main
 from compass_walker.components.messages import AppliedTorque, HeelStrike, WalkerState
 from compass_walker.components.runner import run_lockstep
 from compass_walker.config import load_config
-from compass_walker.gait import StepRecord
+from compass_walker.gait import METRIC_FIELDS, StepRecord
 from compass_walker.topics import WALKER_CONFIG, config_fields
 
 REPO = Path(__file__).resolve().parents[1]
@@ -56,6 +56,11 @@ def _record(path: Path, config, messages: list, edit: Callable[[int, object], ob
     return path
 
 
+def _numbers(m: StepRecord) -> list[float]:
+    """A step's index, stamp and the descriptors of GaitMetrics.msg."""
+    return [m.step_index, m.t, *(getattr(m, name) for name in METRIC_FIELDS)]
+
+
 def _nth(messages: list, kind: type, n: int, where: Callable[[object], bool] = lambda m: True) -> int:
     return [i for i, m in enumerate(messages) if isinstance(m, kind) and where(m)][n]
 
@@ -70,7 +75,7 @@ def _check(tmp_path: Path, config, reference, edit, excluded: set[int], problem:
     assert kept == set(range(STEPS)) - set(result.gaps.excluded_steps())
     assert kept >= set(range(STEPS)) - excluded - {STEPS - 1} and kept  # steps away from the gap survive
     for m in result.metrics:  # exactly the in-process numbers (same stamps, same torques)
-        assert dataclasses.astuple(m) == pytest.approx(dataclasses.astuple(metrics[m.step_index]), rel=1e-8)
+        assert _numbers(m) == pytest.approx(_numbers(metrics[m.step_index]), rel=1e-8)
     assert main(["analyze", str(bag), "--csv", str(tmp_path / "a.csv"), "--json", str(tmp_path / "a.json")]) == 0
     out, err = capsys.readouterr()
     assert "gap in" in err and problem in err and "left out of the table" in err
@@ -90,7 +95,7 @@ def test_a_complete_bag_has_no_gaps(tmp_path: Path, config, reference) -> None:
     result = replay(load(bag))
     assert result.gaps.gaps == () and len(result.metrics) == STEPS
     for m, ref in zip(result.metrics, reference[0]):  # stamps in whole nanoseconds: ~1e-9 relative
-        assert dataclasses.astuple(m) == pytest.approx(dataclasses.astuple(ref), rel=1e-8)
+        assert _numbers(m) == pytest.approx(_numbers(ref), rel=1e-8)
 
 
 def test_a_dropped_heel_strike(tmp_path: Path, config, reference, capsys) -> None:
