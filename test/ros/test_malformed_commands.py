@@ -26,11 +26,12 @@ undisturbed run's.
 """
 
 import math
+import re
 
 from compass_walker.components.messages import AppliedTorque, Command, GaitFailureEvent
 from compass_walker.components.messages import HeelStrike, WalkerState
 from compass_walker.components.runner import run_lockstep
-from compass_walker.ros.convert import fill, qos, state_from_msg, topic_class
+from compass_walker.ros.convert import fill, qos, stamp_to_ns, state_from_msg, topic_class
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_COMMANDS, CONTROLLER_TORQUE
 from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, HEEL_STRIKE, JOINT_STATES
 from compass_walker.topics import to_fields, WALKER_STATE
@@ -127,7 +128,7 @@ def test_hostile_messages_on_every_subscribed_topic_are_refused_once(start_node,
               APPLIED_TORQUE.name, HEEL_STRIKE.name, GAIT_FAILURE.name)
     pubs = {topic: _publisher(node, topic) for topic in topics}
     collector = Collector(ros_node, GAIT_METRICS.name, GAIT_FAILURE.name, WALKER_STATE.name,
-                          JOINT_STATES.name)
+                          JOINT_STATES.name, CONTROLLER_TORQUE.name)
     procs = start_suite(start_node, {'control_period': DT, 'steps': STEPS}, own_subscribers=1,
                         collector=collector, ros_node=ros_node)
     states = collector[WALKER_STATE.name]
@@ -139,8 +140,13 @@ def test_hostile_messages_on_every_subscribed_topic_are_refused_once(start_node,
                  and pubs[HEEL_STRIKE.name].get_subscription_count() >= 1
                  and pubs[GAIT_FAILURE.name].get_subscription_count() >= 2), 30,
         'matched hostile publishers')
-    assert call_service(ros_node, Trigger, '/simulator/pause').success
-    spin_for(ros_node, 0.3)  # the answer to the last state is in the simulator's hand
+    paused = call_service(ros_node, Trigger, '/simulator/pause')
+    paused_ns = round(float(re.search(r'paused at t = ([\d.]+) s', paused.message)[1]) * 1e9)
+    answers = collector[CONTROLLER_TORQUE.name]
+    ros_node.spin_until(  # the paused state and its answer reached this test (under load: later)
+        lambda: states and answers and stamp_to_ns(states[-1].header.stamp) == paused_ns
+        and stamp_to_ns(answers[-1].header.stamp) == paused_ns, 60, 'the paused answer')
+    spin_for(ros_node, 0.5)  # ... and the simulator: the answer is in its hand
     last = state_from_msg(states[-1])
     k = round(last.t / DT)
     good = (-0.2, 0.2, 1.0, 0.5)
