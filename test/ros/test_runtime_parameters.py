@@ -34,8 +34,8 @@ from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, WALKER_STATE
 import pytest
 from std_srvs.srv import Trigger
 from walker_suite import as_dicts, call_service, Collector, config, limit_cycle_errors
-from walker_suite import max_relative_difference, run_with_change, SAME_RUN_RTOL
-from walker_suite import SAMPLING_BOUND, spin_for, start_suite, wait_for_metrics
+from walker_suite import max_relative_difference, pause, run_with_change, SAME_RUN_RTOL
+from walker_suite import SAMPLING_BOUND, start_suite, wait_for_metrics
 
 DT = 0.004
 STEPS = 18
@@ -57,9 +57,7 @@ def test_phi_change_mid_run_converges_and_bad_values_are_rejected(
                         collector=collector, ros_node=ros_node)
     params = param_client('controller', timeout=20)
     ros_node.spin_until(lambda: collector[WALKER_STATE.name], 30, 'the first state')
-    assert call_service(ros_node, Trigger, '/simulator/pause').success
-    spin_for(ros_node, 0.2)
-    paused_at = collector[WALKER_STATE.name][-1].header.stamp
+    paused_at = pause(ros_node, collector[WALKER_STATE.name])
     during_step = collector[WALKER_STATE.name][-1].step_index
 
     assert params.set_values(phi=0.02) == {'phi': (True, '')}

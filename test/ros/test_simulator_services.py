@@ -43,7 +43,7 @@ from compass_walker_msgs.srv import Reset
 import pytest
 from std_srvs.srv import Trigger
 from walker_suite import as_dicts, call_service, Collector, config, limit_cycle_errors
-from walker_suite import max_relative_difference, SAME_RUN_RTOL, spin_for, start_suite
+from walker_suite import max_relative_difference, pause, SAME_RUN_RTOL, spin_for, start_suite
 from walker_suite import wait_for_metrics
 
 DT = 0.004
@@ -70,8 +70,7 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
     ros_node.spin_until(lambda: states and _t(states[-1]) > 0.2, 30, 'walking')
 
     # pause / resume
-    assert call_service(ros_node, Trigger, '/simulator/pause').message.startswith('paused at')
-    spin_for(ros_node, 0.2)
+    pause(ros_node, states)
     held = len(states)
     spin_for(ros_node, 0.5)
     assert len(states) == held

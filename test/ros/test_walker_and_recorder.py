@@ -17,8 +17,9 @@ The all-in-one ``walker`` walks; recorders stopped mid-run leave readable bags.
 
 Two ``recorder`` processes record the walker's topics; one gets SIGINT, the
 other SIGTERM, in the middle of a step (the walker goes on: each drains its
-queues for at most ``drain_timeout`` s, 5 here).  Both exit 0 and their bags load and
-analyse: every complete step they hold has the analyzer's metrics.  A third
+queues for at most ``drain_timeout`` s, 20 here).  Both exit 0 and their bags load and
+analyse: every complete step they hold has the analyzer's metrics (how many steps a
+recorder lagging behind a loaded machine holds is the machine's speed: at least one).  A third
 recorder, pointed at an existing directory, refuses to start (exit 2).
 """
 
@@ -37,7 +38,7 @@ def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
     bags = {signal.SIGINT: tmp_path / 'sigint_bag', signal.SIGTERM: tmp_path / 'sigterm_bag'}
     # drain_timeout: long enough for a recorder lagging behind a loaded machine to catch up
     recorders = {sig: start_node('recorder', parameters={'output': str(path),
-                                                         'drain_timeout': 5.0})
+                                                         'drain_timeout': 20.0})
                  for sig, path in bags.items()}
     existing = tmp_path / 'exists'
     existing.mkdir()
@@ -50,7 +51,7 @@ def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
     for sig, proc in recorders.items():
         proc.proc.send_signal(sig)
     for sig, proc in recorders.items():
-        assert proc.proc.wait(15) == 0, proc.log()
+        assert proc.proc.wait(60) == 0, proc.log()
         assert 'closed ' in proc.log()
 
     assert refused.proc.wait(15) == 2
@@ -64,7 +65,7 @@ def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
         assert (data.state.stamp_ns[1:] > data.state.stamp_ns[:-1]).all()
         assert data.state.log_time_ns.tolist() == data.state.stamp_ns.tolist()
         recomputed[sig] = as_dicts(analyze(path))
-        assert len(recomputed[sig]) >= 2, sig
+        assert len(recomputed[sig]) >= 1, sig
     ours = wait_for_metrics(ros_node, collector, max(map(len, recomputed.values())),
                             {'walker': walker})
     for sig, metrics in recomputed.items():

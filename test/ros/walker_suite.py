@@ -27,6 +27,7 @@ Helpers of the node-suite tests: start the real nodes, collect their topics, com
 
 import functools
 import math
+import re
 import time
 
 from compass_walker.config import load_config
@@ -209,3 +210,25 @@ def call_service(ros_node, srv_type, name, request=None, timeout=20.0):
     response = ros_node.spin_future(client.call_async(request or srv_type.Request()), timeout)
     ros_node.node.destroy_client(client)
     return response
+
+
+def pause(ros_node, states, timeout=30.0):
+    """
+    Pause the simulator and spin until the state it paused at has arrived.
+
+    The service answers "paused at t = T s": the state of tick T is the last one
+    published, however long it takes to arrive on a loaded machine.  Returns
+    that state's stamp.
+    """
+    from std_srvs.srv import Trigger
+
+    response = call_service(ros_node, Trigger, '/simulator/pause')
+    assert response.success, response.message
+    t_paused = float(re.search(r'paused at t = ([0-9.]+) s', response.message)[1])
+
+    def arrived():
+        stamp = states[-1].header.stamp
+        return abs(stamp.sec + stamp.nanosec * 1e-9 - t_paused) < 1e-6
+
+    ros_node.spin_until(arrived, timeout, f'the state of the pause (t = {t_paused} s)')
+    return states[-1].header.stamp
