@@ -57,7 +57,7 @@ def _record(path: Path, config, messages: list, edit: Callable[[int, object], ob
 
 
 def _numbers(m: StepRecord) -> list[float]:
-    """The step's index, end time and metrics."""
+    """A step's index, stamp and the descriptors of GaitMetrics.msg."""
     return [m.step_index, m.t, *(getattr(m, name) for name in METRIC_FIELDS)]
 
 
