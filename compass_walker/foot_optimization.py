@@ -9,6 +9,9 @@ scuffing is ignored (as in the paper), so ever larger feet walk ever faster with
 steps, up to legs near horizontal; the default 0.6 rad is twice the Fig. 8 gait's 0.30.
 Each shape's limit cycle is searched from the fixed point of the nearest shape already solved
 (continuation between neighbouring shapes), then, failing that, from the default guesses.
+An optional coarse grid of shapes (and the start) is first solved as independent tasks, in local
+processes or on a Dask cluster (distributed.py), each from the default guesses only, so the result
+does not depend on where they ran; Nelder-Mead then starts from the best of them.
 """
 from __future__ import annotations
 
@@ -19,6 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .controllers import Controller
+from .distributed import run_tasks
 from .feet import EllipseFoot
 from .limit_cycle import LimitCycle, NoGaitFound, find_limit_cycle
 from .models import CompassModel, make_model
@@ -91,12 +95,27 @@ class FootProblem:
         solved.sort(key=lambda e: math.hypot(e.RX - RX, e.RZ - RZ))
         return [e.fixed_point for e in solved[:2]] + [None]
 
+    def _known(self, RX: float, RZ: float) -> Evaluation | None:
+        return next((e for e in self.history if e.RX == RX and e.RZ == RZ), None)
+
+    def evaluate_many(self, shapes: Sequence[tuple[float, float]], scheduler: str | None = None,
+                      jobs: int = 1) -> list[Evaluation]:
+        """The gaits of ``shapes``: those not yet solved are searched from the default guesses only (no
+        continuation), as independent tasks on :func:`~compass_walker.distributed.run_tasks`, and
+        recorded in order."""
+        want = list(dict.fromkeys((float(a), float(b)) for a, b in shapes))
+        new = [s for s in want if self._known(*s) is None]
+        args = (self.model, self.params, self.slope, self.law, self.objective, self.max_angle)
+        for ev in run_tasks(evaluate_alone, [(*args, *s) for s in new], scheduler=scheduler, jobs=jobs):
+            self._record(ev)
+        return [self._known(*s) for s in want]
+
     def evaluate(self, RX: float, RZ: float) -> Evaluation:
         """The gait on ellipse:RX,RZ (memoised), appended to ``history``."""
         RX, RZ = float(RX), float(RZ)
-        for e in self.history:
-            if e.RX == RX and e.RZ == RZ:
-                return e
+        known = self._known(RX, RZ)
+        if known is not None:
+            return known
         foot = EllipseFoot(RX, RZ) if RX != RZ else None
         spec = foot.spec if foot is not None else f"circle:{RX!r}"
         model = make_model(self.model, self.params if foot else self.params.replace(R=RX), self.slope, foot)
@@ -128,11 +147,23 @@ class FootProblem:
         return ev
 
 
+def evaluate_alone(model: str, params: WalkerParams, slope: float, law: Callable[[CompassModel], Controller],
+                   objective: str, max_angle: float, RX: float, RZ: float) -> Evaluation:
+    """One shape's gait from the default guesses alone: a pure task (``law`` must pickle, e.g. a
+    ``functools.partial`` of ``make_controller``)."""
+    return FootProblem(model, params, slope, law, objective, max_angle).evaluate(RX, RZ)
+
+
 def optimize_ellipse(problem: FootProblem, start: Sequence[float] = (0.5, 0.5),
                      rx_range: Sequence[float] = (0.05, 1.0), rz_range: Sequence[float] = (0.05, 1.0),
-                     max_evals: int = 40, step: float = 0.05) -> FootOptimum:
+                     max_evals: int = 40, step: float = 0.05, grid: int = 0, scheduler: str | None = None,
+                     jobs: int = 1) -> FootOptimum:
     """Minimise ``problem`` over (RX, RZ) in the ranges from ``start`` (bounded Nelder-Mead, initial
-    simplex of size ``step`` m, at most ``max_evals`` shapes). RZ is capped at the leg length."""
+    simplex of size ``step`` m, at most ``max_evals`` shapes). RZ is capped at the leg length.
+
+    ``grid`` > 1 first solves ``start`` and a ``grid`` x ``grid`` lattice over the ranges as
+    independent tasks (``jobs`` local processes or the Dask cluster at ``scheduler``); Nelder-Mead
+    then starts from the best feasible of them."""
     from scipy.optimize import minimize
 
     l = problem.params.l
@@ -143,6 +174,16 @@ def optimize_ellipse(problem: FootProblem, start: Sequence[float] = (0.5, 0.5),
                          f"(got {tuple(start)!r})")
     if isinstance(max_evals, bool) or not isinstance(max_evals, int) or not 3 <= max_evals <= 10_000:
         raise ValueError(f"max_evals must be an integer in [3, 10000] (got {max_evals!r})")
+    if isinstance(grid, bool) or not isinstance(grid, int) or not (grid == 0 or 2 <= grid <= 100):
+        raise ValueError(f"grid must be 0 (none) or an integer in [2, 100] (got {grid!r})")
+    if grid:
+        axes = [np.round(np.linspace(lo, hi, grid), 4) for lo, hi in bounds]
+        found = problem.evaluate_many([tuple(np.round(x0, 4))] + [(a, b) for a in axes[0] for b in axes[1]],
+                                      scheduler, jobs)
+        feasible = [e for e in found if e.feasible]
+        if feasible:
+            best = min(feasible, key=lambda e: e.value)
+            x0 = np.array([best.RX, best.RZ])
     lows, highs = np.array(bounds).T
     simplex = [x0]
     for j in range(2):  # a step along each axis, inwards where the start sits near an upper bound

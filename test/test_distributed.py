@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import math
 import sys
+from functools import partial
 
 import numpy as np
 import pytest
 
+from compass_walker import WalkerParams, make_controller
 from compass_walker.basin import BasinSpec, compute_basin
 from compass_walker.cli import main
 from compass_walker.config import config_from_mapping
 from compass_walker.distributed import PIP_DASK, run_tasks
+from compass_walker.foot_optimization import FootProblem, optimize_ellipse
 from compass_walker.sweep import Sweep, run_sweep
 
 
@@ -62,6 +65,21 @@ def test_stability_map_cli_on_the_cluster_equals_local(scheduler, tmp_path, caps
     for k in ("status", "speed", "max_floquet", "period"):
         np.testing.assert_array_equal(a[k], b[k])
     assert (a["status"] == 2).any()
+
+
+def test_optimize_foot_grid_on_the_cluster_equals_local(scheduler):
+    law = partial(make_controller, "uvpdw", phi=0.01)
+
+    def optimise(**where):
+        problem = FootProblem("semicircular", WalkerParams(), 0.0, law, "speed")
+        return optimize_ellipse(problem, (0.5, 0.5), (0.3, 0.7), (0.3, 0.7), max_evals=4, grid=2, **where)
+    local, remote = optimise(jobs=1), optimise(scheduler=scheduler)
+    _same_rows(remote.history, local.history)
+    assert remote.best == local.best and remote.best.feasible
+    # the start and the 2 x 2 grid first, in order; Nelder-Mead then starts from the fastest of them
+    assert [(e.RX, e.RZ) for e in local.history[:5]] == [(0.5, 0.5), (0.3, 0.3), (0.3, 0.7), (0.7, 0.3), (0.7, 0.7)]
+    first = max((e for e in local.history[:5] if e.feasible), key=lambda e: e.speed)
+    assert local.best.speed >= first.speed and len(local.history) > 5
 
 
 def test_missing_dask_is_exit_2_with_the_pip_command(monkeypatch, tmp_path, capsys):

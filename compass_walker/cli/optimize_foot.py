@@ -4,9 +4,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+from functools import partial
 from pathlib import Path
 
 from ..controllers import make_controller
+from ..distributed import SCHEDULER_HELP, check_scheduler
 from ..foot_optimization import OBJECTIVES, FootProblem, draw, optimize_ellipse
 from ..sweep import Progress
 from . import EXIT_NO_GAIT, EXIT_OK
@@ -38,6 +40,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-angle", type=float, default=0.6, metavar="RAD",
                    help="largest stance angle at heel strike of an admissible gait (default 0.6 rad; swing-foot "
                         "scuffing is not modelled, so the speed grows without bound with the foot)")
+    p.add_argument("--grid", type=int, default=0, metavar="N",
+                   help="first solve --start and an N x N grid of shapes over the ranges in parallel (--jobs, "
+                        "--scheduler) and start Nelder-Mead from the best (default 0: no grid)")
+    p.add_argument("--jobs", type=int, default=1, help="local worker processes for the grid (default 1)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
     p.add_argument("--out", type=Path, default=Path("optimize_foot"),
                    help="directory for history.json, history.csv and optimize_foot.png (default ./optimize_foot)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -51,13 +58,18 @@ def run(args: argparse.Namespace) -> int:
     cfg = walker_config(args)
     if cfg.foot:
         raise ValueError("foot: optimize-foot chooses the foot; give --start RX,RZ instead of --foot")
-    problem = FootProblem(cfg.model, cfg.params, cfg.slope, lambda m: make_controller(
-        cfg.law, m, phi=cfg.phi, mu=cfg.mu, max_ankle=cfg.max_ankle_torque, max_hip=cfg.max_hip_torque),
-        args.objective, args.max_angle)
-    bar = None if args.no_progress else Progress(args.max_evals, "optimize-foot")
+    if args.jobs < 1:
+        raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
+    scheduler = check_scheduler(args.scheduler)
+    law = partial(make_controller, cfg.law, phi=cfg.phi, mu=cfg.mu, max_ankle=cfg.max_ankle_torque,
+                  max_hip=cfg.max_hip_torque)  # a partial pickles: the grid's tasks carry it to the workers
+    problem = FootProblem(cfg.model, cfg.params, cfg.slope, law, args.objective, args.max_angle)
+    bar = None if args.no_progress else Progress(args.max_evals + (args.grid ** 2 + 1 if args.grid else 0),
+                                                 "optimize-foot")
     if bar is not None:
         problem.on_evaluation = lambda ev: bar.advance()
-    result = optimize_ellipse(problem, args.start, args.rx_range, args.rz_range, args.max_evals)
+    result = optimize_ellipse(problem, args.start, args.rx_range, args.rz_range, args.max_evals, grid=args.grid,
+                              scheduler=scheduler, jobs=args.jobs)
     if bar is not None:
         bar.advance(bar.total)
     args.out.mkdir(parents=True, exist_ok=True)
