@@ -3,7 +3,8 @@
 A map is a :class:`~compass_walker.sweep.Sweep` with the y parameter as its series: each row (one
 y value) is solved by the sweep's continuation along x (forward, then backwards into each gait
 region), rows in parallel (local processes or a Dask cluster). Status per cell: no gait, unstable
-(largest Floquet modulus >= 1) or stable.
+(largest Floquet modulus >= 1) or stable. The foot's ellipse axes RX, RZ are grid parameters too
+(the foot is then ellipse:RX,RZ).
 """
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ from .config import WalkerConfig
 from .sweep import COLUMNS, Progress, Sweep, SweepRow, run_sweep
 
 STATUS = ("no_gait", "unstable", "stable")
-_LABELS = {"R": "R (m)", "a": "a (m), b = l - a", "gamma": "gamma = mH / m", "phi": "phi (rad)", "mu": "mu"}
+_LABELS = {"R": "R (m)", "a": "a (m), b = l - a", "gamma": "gamma = mH / m", "phi": "phi (rad)", "mu": "mu",
+           "RX": "RX (m), ellipse across the leg", "RZ": "RZ (m), ellipse along the leg"}
 
 
 @dataclass(frozen=True)
@@ -48,7 +50,7 @@ def compute_map(config: WalkerConfig, x_param: str, xs: Sequence[float], y_param
     """The map of the gait of ``config`` (model, law, parameters) over ``x_param`` x ``y_param``."""
     spec = Sweep(param=x_param, values=tuple(xs), series_param=y_param, series_values=tuple(ys),
                  model=config.model, law=config.law, base=config.params, phi=config.phi, mu=config.mu,
-                 slope=config.slope)
+                 slope=config.slope, foot=config.foot)
     rows = run_sweep(spec, jobs=jobs, progress=progress, scheduler=scheduler)
     shape = (len(spec.series_values), len(spec.values))
 

@@ -9,7 +9,8 @@ parallel processes, one series per worker (continuation is sequential within a s
 
 Swept quantities: ``R`` (foot radius), ``a`` (with ``a + b = l`` held fixed), ``gamma = mH / m``
 (with the total mass ``M = mH + 2 m`` held fixed by default, ``hold='m'`` holds the leg mass),
-``phi`` (virtual slope) and ``mu`` (CTR torque ratio).
+``phi`` (virtual slope), ``mu`` (CTR torque ratio) and ``RX``, ``RZ`` (the semi-axes of the foot
+ellipse:RX,RZ; the other axis from the base ``foot``, or both R for a circle).
 """
 from __future__ import annotations
 
@@ -26,12 +27,14 @@ from typing import Any, TextIO
 import numpy as np
 
 from .controllers import Controller, make_controller
+from .feet import CircleFoot, EllipseFoot, Foot, parse_foot
 from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle
 from .models import CompassModel, make_model
 from .params import WalkerParams
 from .pools import process_pool
 
-SWEEPABLE = ("R", "a", "gamma", "phi", "mu")
+FOOT_AXES = ("RX", "RZ")
+SWEEPABLE = ("R", "a", "gamma", "phi", "mu", *FOOT_AXES)
 HOLDS = ("M", "m")
 
 
@@ -50,6 +53,7 @@ class Sweep:
     mu: float = 8.0
     slope: float = 0.0
     hold: str = "M"
+    foot: str = ""  # parse_foot spelling; "" = the circle of radius base.R
 
     def __post_init__(self) -> None:
         if self.param not in SWEEPABLE:
@@ -72,12 +76,34 @@ class Sweep:
             for v in self.values:
                 self.build(s, v)
 
-    def settings(self, series_value: float, value: float) -> tuple[WalkerParams, float, float]:
-        """(parameters, phi, mu) of one point."""
+    def _changes(self, series_value: float, value: float) -> dict[str, float]:
         changes = {self.param: value}
         if self.series_param is not None:
             changes[self.series_param] = series_value
+        return changes
+
+    def foot_at(self, series_value: float, value: float) -> Foot | None:
+        """The foot of one point: ``foot`` with any swept ellipse axis (None: the circle of radius R)."""
+        base = parse_foot(self.foot) if self.foot else None
+        axes = {k: v for k, v in self._changes(series_value, value).items() if k in FOOT_AXES}
+        if not axes:
+            return base
+        if isinstance(base, EllipseFoot):
+            rx, rz = base.RX, base.RZ
+        elif base is None or isinstance(base, CircleFoot):
+            rx = rz = self.base.R if base is None else base.radius
+        else:
+            raise ValueError(f"RX, RZ sweep an ellipse foot; foot {self.foot!r} is not an ellipse or circle")
+        return parse_foot(f"ellipse:{axes.get('RX', rx)!r},{axes.get('RZ', rz)!r}")
+
+    def settings(self, series_value: float, value: float) -> tuple[WalkerParams, float, float]:
+        """(parameters, phi, mu) of one point; R is 0 where a foot other than the base circle is given."""
+        changes = self._changes(series_value, value)
+        for axis in FOOT_AXES:
+            changes.pop(axis, None)
         p, phi, mu = self.base, changes.pop("phi", self.phi), changes.pop("mu", self.mu)
+        if self.foot_at(series_value, value) is not None:
+            p = p.replace(R=0.0)
         if "a" in changes:
             a = changes.pop("a")
             p = p.replace(a=a, b=p.l - a)
@@ -94,7 +120,7 @@ class Sweep:
     def build(self, series_value: float, value: float) -> tuple[CompassModel, Controller]:
         """The model and law of one point."""
         p, phi, mu = self.settings(series_value, value)
-        model = make_model(self.model, p, self.slope)
+        model = make_model(self.model, p, self.slope, self.foot_at(series_value, value))
         return model, make_controller(self.law, model, phi=phi, mu=mu)
 
     def as_dict(self) -> dict[str, Any]:
