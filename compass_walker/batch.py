@@ -5,7 +5,7 @@ failure, advanced by the DOP853 tableau of integrator.py (Hairer, Norsett & Wann
 with the same step-size control, event location and fall guards as
 :class:`~compass_walker.simulation.HybridStepper`, so a lane reproduces the scalar path to the
 integrator's tolerance. The dynamics come from the models' array API (``mass_matrix``, ``bias``),
-the control laws are evaluated on arrays (:func:`array_law`), and the impact map is the one of
+the control laws' formulas are evaluated on arrays (:func:`array_law`), and the impact map is the one of
 :func:`~compass_walker.impact.heel_strike`, tabulated once per model (:class:`ImpactTable`).
 """
 from __future__ import annotations
@@ -18,16 +18,7 @@ import numpy as np
 from numpy.polynomial import chebyshev
 
 from . import dop853_tableau as _dop
-from .controllers import (
-    ConstantTorqueRatio,
-    Controller,
-    ControllerSingularity,
-    Passive,
-    Saturated,
-    UnderactuatedVPDW,
-    UniformVirtualGravity,
-    VirtualAnkle,
-)
+from .controllers import Controller, ControllerSingularity, Ops
 from .gait import FailureKind
 from .impact import heel_strike
 from .integrator import initial_step
@@ -83,70 +74,34 @@ def _com_x_rates(model: CompassModel) -> tuple[Callable, Callable]:
 
 
 def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
-    """The law bound to ``model`` (``controller.bind``), evaluated on arrays of lanes.
-
-    The laws of controllers.py are written here on arrays (a singular denominator marks the lane
-    instead of raising); ``test_batch`` checks each against the bound scalar law. Any other law is
-    evaluated lane by lane through ``bind``.
-    """
+    """The law bound to ``model`` evaluated on arrays of lanes: its ``formula`` (controllers.py, the
+    same one as the scalar ``bind``) with numpy and the model's CoM rates on arrays; a singular lane
+    is marked in the mask instead of raising. A law without ``formula`` goes lane by lane through
+    ``bind``."""
     law = controller.bind(model)  # validates law against model, as the scalar path does
-    p = model.params
     jx, xg_dot = _com_x_rates(model)
-    tol = controller.singular_tol
+    masks: list[np.ndarray] = []
     no = np.zeros(0, dtype=bool)
+    try:
+        fn = controller.formula(model, Ops(np.sin, np.cos, np.clip, jx, xg_dot, lambda bad, *_: masks.append(bad)))
+    except NotImplementedError:
+        def per_lane(t1, t2, d1, d2):
+            u = np.zeros((2, t1.size))
+            bad = np.zeros(t1.size, dtype=bool)
+            for i, s in enumerate(zip(t1.tolist(), t2.tolist(), d1.tolist(), d2.tolist())):
+                try:
+                    u[:, i] = law(*s)
+                except ControllerSingularity:
+                    bad[i] = True
+            return u[0], u[1], bad
+        return per_lane
 
-    if isinstance(controller, Passive):
-        return lambda t1, t2, d1, d2: (np.zeros_like(t1), np.zeros_like(t1), no)
-    if isinstance(controller, UniformVirtualGravity):  # Eq. 12
-        k = p.M * p.g * math.tan(controller.phi)
-
-        def vpdw(t1, t2, d1, d2):
-            j1, j2 = jx(t1, t2)
-            u2 = -k * j2 * np.ones_like(t1)
-            return k * j1 - u2, u2, no
-        return vpdw
-    if isinstance(controller, ConstantTorqueRatio):  # Eq. 16
-        k, mu = p.M * p.g * math.tan(controller.phi), controller.mu
-
-        def ctr(t1, t2, d1, d2):
-            den = (mu + 1.0) * d1 - d2
-            u2 = k * xg_dot(t1, t2, d1, d2) / den
-            return mu * u2, u2, np.abs(den) < tol
-        return ctr
-    if isinstance(controller, UnderactuatedVPDW):  # Eq. 27 (Eq. 49 on the linearised model)
-        k = p.M * p.g * math.tan(controller.phi)
-
-        def uvpdw(t1, t2, d1, d2):
-            dH = d1 - d2
-            return np.zeros_like(t1), k * xg_dot(t1, t2, d1, d2) / dH, np.abs(dH) < tol
-        return uvpdw
-    if isinstance(controller, VirtualAnkle):  # Eq. 34; -M g h'(theta1) for a general convex foot
-        inner, k, R, support = array_law(controller.hip_law, model), p.M * p.g, model.foot.radius, model.foot.support_sc
-
-        def ankle(t1, t2, d1, d2):
-            u1, u2, bad = inner(t1, t2, d1, d2)
-            s = np.sin(t1)
-            return u1 - (k * R * s if R is not None else k * support(t1, s, np.cos(t1))[1]), u2, bad
-        return ankle
-    if isinstance(controller, Saturated):
-        inner = array_law(controller.law, model)
-        a, h = controller.max_ankle or math.inf, controller.max_hip or math.inf
-
-        def clipped(t1, t2, d1, d2):
-            u1, u2, bad = inner(t1, t2, d1, d2)
-            return np.clip(u1, -a, a), np.clip(u2, -h, h), bad
-        return clipped
-
-    def per_lane(t1, t2, d1, d2):
-        u = np.zeros((2, t1.size))
-        bad = np.zeros(t1.size, dtype=bool)
-        for i, s in enumerate(zip(t1.tolist(), t2.tolist(), d1.tolist(), d2.tolist())):
-            try:
-                u[:, i] = law(*s)
-            except ControllerSingularity:
-                bad[i] = True
-        return u[0], u[1], bad
-    return per_lane
+    def on_arrays(t1, t2, d1, d2):
+        masks.clear()
+        u1, u2 = fn(t1, t2, d1, d2)
+        zero = np.zeros_like(t1)  # a formula may return a scalar (a torque that is zero or constant)
+        return u1 + zero, u2 + zero, (np.any(masks, axis=0) if masks else no)
+    return on_arrays
 
 
 def _inertia_and_bias(model: CompassModel) -> Callable:

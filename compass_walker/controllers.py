@@ -2,13 +2,17 @@
 
 Each law is a plain object: ``torque(model, x)`` for analysis and ``bind(model)`` for the
 integrator's hot path, a function (theta1, theta2, dtheta1, dtheta2) -> (u1, u2). The ROS
-controller node uses the same objects.
+controller node uses the same objects. Each law's formula is written once, in ``formula(model,
+ops)``: ``ops`` (:class:`Ops`) supplies the sine and the model's CoM rates on floats (math, the
+hot path; a singular point raises :class:`ControllerSingularity`) or on numpy arrays of lanes
+(batch.py; a singular lane is marked in a mask).
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -28,6 +32,35 @@ class ControllerSingularity(ArithmeticError):
     def __init__(self, law: str, what: str, state: tuple[float, float, float, float]) -> None:
         super().__init__(f"{law}: {what} at state {tuple(round(v, 6) for v in state)}")
         self.law, self.what, self.state = law, what, state
+
+
+def _clip(u: float, lo: float, hi: float) -> float:
+    return max(lo, min(hi, u))
+
+
+def raise_singularity(bad: Any, law: str, what: str, state: tuple) -> None:
+    """The float form of :attr:`Ops.singular`: raise where ``bad`` is true."""
+    if bad:
+        raise ControllerSingularity(law, what, state)
+
+
+@dataclass(frozen=True)
+class Ops:
+    """What a law's formula is evaluated with: ``sin``, ``cos``, ``clip(u, lo, hi)``, the model's J_X row ``jx(t1, t2)`` and CoM
+    forward velocity ``xg_dot(t1, t2, d1, d2)`` (Eqs. 4, 38), and ``singular(bad, law, what,
+    state)``, called when ``abs(denominator) < tol`` is not False (on floats it raises; on arrays
+    it records the mask). A formula returns (u1, u2); on arrays either may be a scalar."""
+
+    sin: Callable
+    cos: Callable
+    clip: Callable
+    jx: Callable
+    xg_dot: Callable
+    singular: Callable[[Any, str, str, tuple], None] = raise_singularity
+
+    @classmethod
+    def floats(cls, model: CompassModel) -> Ops:
+        return cls(math.sin, math.cos, _clip, model.jx, model.xg_dot)
 
 
 def _check_phi(phi: float) -> float:
@@ -51,8 +84,14 @@ class Controller:
             raise ValueError(f"law {self.name!r} needs an ankle actuator; model {model.name!r} has a free "
                              "ankle (use 'uvpdw')")
 
-    def bind(self, model: CompassModel) -> TorqueFn:
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
+        """The law on ``model`` evaluated with ``ops`` (floats or arrays)."""
         raise NotImplementedError
+
+    def bind(self, model: CompassModel) -> TorqueFn:
+        """The law on floats (the hot path), after ``check``."""
+        self.check(model)
+        return self.formula(model, Ops.floats(model))
 
     def torque(self, model: CompassModel, x: np.ndarray) -> np.ndarray:
         """Torques for one state or an (N, 4) array of states, shape (..., 2)."""
@@ -69,8 +108,7 @@ class Passive(Controller):
 
     name = "passive"
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        self.check(model)
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
         return lambda t1, t2, d1, d2: (0.0, 0.0)
 
 
@@ -85,10 +123,9 @@ class UniformVirtualGravity(Controller):
     def __post_init__(self) -> None:
         _check_phi(self.phi)
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        self.check(model)
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
         k = model.params.M * model.params.g * math.tan(self.phi)
-        jx = model.jx
+        jx = ops.jx
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
             j1, j2 = jx(t1, t2)
@@ -112,15 +149,15 @@ class ConstantTorqueRatio(Controller):
                 or not 0.0 <= self.mu <= 100.0:
             raise ValueError(f"mu must be a finite torque ratio in [0, 100] (got {self.mu!r})")
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        self.check(model)
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
         k = model.params.M * model.params.g * math.tan(self.phi)
-        mu, xg_dot, tol = self.mu, model.xg_dot, self.singular_tol
+        mu, xg_dot, tol, singular = self.mu, ops.xg_dot, self.singular_tol, ops.singular
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
             den = (mu + 1.0) * d1 - d2
-            if abs(den) < tol:
-                raise ControllerSingularity("ctr", "(mu + 1) dtheta1 - dtheta2 -> 0", (t1, t2, d1, d2))
+            bad = abs(den) < tol
+            if bad is not False:
+                singular(bad, "ctr", "(mu + 1) dtheta1 - dtheta2 -> 0", (t1, t2, d1, d2))
             u2 = k * xg_dot(t1, t2, d1, d2) / den
             return mu * u2, u2
         return fn
@@ -136,15 +173,15 @@ class UnderactuatedVPDW(Controller):
     def __post_init__(self) -> None:
         _check_phi(self.phi)
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        self.check(model)
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
         k = model.params.M * model.params.g * math.tan(self.phi)
-        xg_dot, tol = model.xg_dot, self.singular_tol
+        xg_dot, tol, singular = ops.xg_dot, self.singular_tol, ops.singular
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
             dH = d1 - d2
-            if abs(dH) < tol:
-                raise ControllerSingularity("uvpdw", "dthetaH -> 0", (t1, t2, d1, d2))
+            bad = abs(dH) < tol
+            if bad is not False:
+                singular(bad, "uvpdw", "dthetaH -> 0", (t1, t2, d1, d2))
             return 0.0, k * xg_dot(t1, t2, d1, d2) / dH
         return fn
 
@@ -165,10 +202,13 @@ class VirtualAnkle(Controller):
         if self.hip_law.needs_ankle:
             raise ValueError(f"virtual_ankle wraps a hip-only law (passive or uvpdw), not {self.hip_law.name!r}")
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        inner = self.hip_law.bind(model)
+    def check(self, model: CompassModel) -> None:
+        self.hip_law.check(model)
+
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
+        inner = self.hip_law.formula(model, ops)
         k, R, support = model.params.M * model.params.g, model.foot.radius, model.foot.support_sc
-        sin, cos = math.sin, math.cos
+        sin, cos = ops.sin, ops.cos
         if R is not None:  # the circle: closed form
             kR = k * R
 
@@ -201,14 +241,18 @@ class Saturated(Controller):
     def name(self) -> str:  # type: ignore[override]
         return self.law.name
 
-    def bind(self, model: CompassModel) -> TorqueFn:
-        inner = self.law.bind(model)
+    def check(self, model: CompassModel) -> None:
+        self.law.check(model)
+
+    def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
+        inner = self.law.formula(model, ops)
         a = self.max_ankle or math.inf
         h = self.max_hip or math.inf
+        clip = ops.clip
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
             u1, u2 = inner(t1, t2, d1, d2)
-            return max(-a, min(a, u1)), max(-h, min(h, u2))
+            return clip(u1, -a, a), clip(u2, -h, h)
         return fn
 
 
