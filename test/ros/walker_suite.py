@@ -27,6 +27,7 @@ Helpers of the node-suite tests: start the real nodes, collect their topics, com
 
 import functools
 import math
+import re
 import time
 
 from compass_walker.config import load_config
@@ -102,14 +103,27 @@ def start_suite(start_node, parameters, extra_subscribers=0, own_subscribers=0,
     return procs
 
 
-def wait_for_metrics(ros_node, collector, count, procs, timeout=120.0):
-    """Spin until ``count`` gait metrics arrived; fail early if a node died."""
+def wait_for_metrics(ros_node, collector, count, procs, stall=120.0):
+    """
+    Spin until ``count`` gait metrics arrived; fail early if a node died.
+
+    No total deadline (a loaded machine makes a run slower, not wrong): it fails
+    when no collected topic received anything for ``stall`` seconds.
+    """
+    progress = {'total': -1, 'since': time.monotonic()}
+
     def done():
         for name, proc in procs.items():
             assert proc.running(), f'{name} exited with {proc.returncode}:\n{proc.log()}'
-        return len(collector[GAIT_METRICS.name]) >= count
+        total, now = sum(map(len, collector.messages.values())), time.monotonic()
+        if total != progress['total']:
+            progress.update(total=total, since=now)
+        metrics = len(collector[GAIT_METRICS.name])
+        assert now - progress['since'] < stall, \
+            f'nothing received for {stall} s; {metrics} of {count} gait metrics'
+        return metrics >= count
 
-    ros_node.spin_until(done, timeout, f'{count} gait metrics')
+    ros_node.spin_until(done, math.inf, f'{count} gait metrics')
     return [metrics_of(m) for m in collector[GAIT_METRICS.name]]
 
 
@@ -196,3 +210,25 @@ def call_service(ros_node, srv_type, name, request=None, timeout=20.0):
     response = ros_node.spin_future(client.call_async(request or srv_type.Request()), timeout)
     ros_node.node.destroy_client(client)
     return response
+
+
+def pause(ros_node, states, timeout=30.0):
+    """
+    Pause the simulator and spin until the state it paused at has arrived.
+
+    The service answers "paused at t = T s": the state of tick T is the last one
+    published, however long it takes to arrive on a loaded machine.  Returns
+    that state's stamp.
+    """
+    from std_srvs.srv import Trigger
+
+    response = call_service(ros_node, Trigger, '/simulator/pause')
+    assert response.success, response.message
+    t_paused = float(re.search(r'paused at t = ([0-9.]+) s', response.message)[1])
+
+    def arrived():
+        stamp = states[-1].header.stamp
+        return abs(stamp.sec + stamp.nanosec * 1e-9 - t_paused) < 1e-6
+
+    ros_node.spin_until(arrived, timeout, f'the state of the pause (t = {t_paused} s)')
+    return states[-1].header.stamp
