@@ -34,8 +34,9 @@ def test_map_over_the_ellipse_axes_equals_direct_searches():
 def test_one_axis_swept_keeps_the_other_from_the_base_foot_and_bad_combinations_are_refused():
     sweep = Sweep("RX", (0.2, 0.4), foot="ellipse:0.3,0.5", base=config_from_mapping({"R": 0.0}).params)
     assert sweep.foot_at(float("nan"), 0.2).spec == "ellipse:0.2,0.5"
-    assert Sweep("RZ", (0.3,)).foot_at(float("nan"), 0.3).spec == "ellipse:0.5,0.3"  # from base R = 0.5
+    half = config_from_mapping({"R": 0.5}).params
+    assert Sweep("RZ", (0.3,), base=half).foot_at(float("nan"), 0.3).spec == "ellipse:0.5,0.3"  # RX from R
     with pytest.raises(ValueError, match="not an ellipse"):
         Sweep("RX", (0.3,), foot="fourier:0.5,0.1", base=config_from_mapping({"R": 0.0}).params)
     with pytest.raises(ValueError, match="disagrees with foot"):
-        Sweep("R", (0.3,), "RX", (0.4,))
+        Sweep("R", (0.3,), "RX", (0.4,), base=half)
