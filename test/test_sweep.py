@@ -176,3 +176,17 @@ def test_cli_sweep_writes_csv_and_json(tmp_path, capsys):
     assert "no gait at R = 0: fell_backward" in capsys.readouterr().out
     assert main(["sweep", "--param", "R", "--values", "x"]) == 2
     assert main(["sweep", "--param", "R", "--values", "0.5", "--series", "phi"]) == 2
+
+
+def test_cli_sweep_walks_the_configured_foot(tmp_path):
+    """`sweep --foot` sweeps on that foot, not on the circle of radius R."""
+    import compass_walker as cw
+    from compass_walker.feet import parse_foot
+
+    out = tmp_path / "s.json"
+    assert main(["sweep", "--model", "semicircular", "--control", "uvpdw", "--foot", "ellipse:0.5,0.4",
+                 "--param", "phi", "--values", "0.01", "--quiet", "--json", str(out)]) == 0
+    row = json.loads(out.read_text())["rows"][0]
+    model = cw.make_model("semicircular", WalkerParams(), foot=parse_foot("ellipse:0.5,0.4"))
+    lc = cw.find_limit_cycle(model, cw.make_controller("uvpdw", model, phi=0.01))
+    assert row["speed"] == pytest.approx(lc.speed, rel=1e-8)

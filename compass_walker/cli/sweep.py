@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     spec = Sweep(param=args.param, values=parse_values(args.values), series_param=args.series,
                  series_values=parse_values(args.series_values) if args.series_values else (math.nan,),
                  model=cfg.model, law=cfg.law, base=cfg.params, phi=cfg.phi, mu=cfg.mu, slope=cfg.slope,
-                 hold=args.hold)
+                 foot=cfg.foot, hold=args.hold)
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
     total = len(spec.values) * len(spec.series_values)
