@@ -24,12 +24,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .components.joint_states import COMMAND_JOINTS
+from .components.joint_states import JOINT_NAMES
 from .components.messages import (
     AppliedTorque,
     Command,
     GaitFailureEvent,
     HeelStrike,
+    JointEffortCommand,
     JointStates,
     StampedVirtualGravity,
     WalkerState,
@@ -82,7 +83,7 @@ WALKER_STATE = Topic(
     "/walker/state", "compass_walker_msgs/msg/WalkerState", "state", "model state x, CoM, energy")
 CONTROLLER_COMMANDS = Topic(
     "/controller/commands", "std_msgs/msg/Float64MultiArray", "commands",
-    "torques [ankle u1, hip u2] (N m), ros2_control effort-controller shape")
+    "efforts (N m) on the joints [leg0_joint, leg1_joint], ros2_control effort-controller shape")
 CONTROLLER_TORQUE = Topic(
     "/controller/torque", "compass_walker_msgs/msg/TorqueCommand", "torques",
     "torques [ankle u1, hip u2] (N m) stamped with the state they answer")
@@ -132,8 +133,8 @@ VIEW_TOPICS: tuple[Topic, ...] = (ROBOT_DESCRIPTION, MARKERS, TF)
 TOPIC_TYPES: dict[str, str] = {topic.name: topic.msgtype for topic in TOPICS}
 """Topic name -> message type, e.g. ``'/walker/state' -> 'compass_walker_msgs/msg/WalkerState'``."""
 
-COMMANDS_LABEL = ",".join(COMMAND_JOINTS)
-"""``layout.dim[0].label`` of ``/controller/commands``: the order of ``data``, 'stance_ankle,hip'."""
+COMMANDS_LABEL = ",".join(JOINT_NAMES)
+"""``layout.dim[0].label`` of ``/controller/commands``: the joints of ``data``, 'leg0_joint,leg1_joint'."""
 
 Fields = dict[str, Any]
 
@@ -210,17 +211,19 @@ def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
     virtual gravity, metrics, failures), ``base_link`` for the joint states and torques, each
     after ``frame_prefix`` (``'w1/'`` for a suite in namespace w1; bags keep the plain names).
 
-    A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` yields
-    ``/controller/commands`` (``Float64MultiArray``, ``layout.dim[0]`` labelled
-    :data:`COMMANDS_LABEL`) and ``/controller/torque`` (``TorqueCommand``, stamped ``t``); an
-    :class:`AppliedTorque` yields ``/walker/applied_torque`` (``TorqueCommand``).
+    A :class:`WalkerState` also yields its ``/clock`` (first); a :class:`Command` (model torques)
+    yields ``/controller/torque`` (``TorqueCommand``, stamped ``t``); a :class:`JointEffortCommand`
+    yields ``/controller/commands`` (``Float64MultiArray`` of the joint efforts, ``layout.dim[0]``
+    labelled :data:`COMMANDS_LABEL`); an :class:`AppliedTorque` yields ``/walker/applied_torque``
+    (``TorqueCommand``).
     """
     world, joints = frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME
     if isinstance(msg, Command):
-        u = _plain(msg.u)
-        layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(u), "stride": len(u)}], "data_offset": 0}
-        return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": u}),
-                (CONTROLLER_TORQUE.name, _torque_command(msg.t, u, joints))]
+        return [(CONTROLLER_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
+    if isinstance(msg, JointEffortCommand):
+        effort = _plain(msg.effort)
+        layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(effort), "stride": len(effort)}], "data_offset": 0}
+        return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": effort})]
     if isinstance(msg, AppliedTorque):
         return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
     if isinstance(msg, StampedVirtualGravity):
@@ -230,7 +233,7 @@ def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
         return [(GAIT_METRICS.name, {**metrics, **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}})]
     topic = _TOPIC_OF.get(type(msg))
     if topic is None:
-        kinds = (*_TOPIC_OF, Command, AppliedTorque, StampedVirtualGravity, StepRecord)
+        kinds = (*_TOPIC_OF, Command, JointEffortCommand, AppliedTorque, StampedVirtualGravity, StepRecord)
         raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {', '.join(t.__name__ for t in kinds)}")
     out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
     if isinstance(msg, WalkerState):

@@ -161,4 +161,4 @@ def test_the_controller_gives_no_torque_for_a_state_that_is_not_finite():
     result = core.command(bad)
     assert result.messages == [] and result.notice is not None and "non-finite" in result.notice.text
     good = WalkerState(0.0, 0, 0, (-0.2, 0.2, 1.0, 0.5), (0.0, 1.0), (0.5, 0.0), 0.0, 0.0)
-    assert [type(m).__name__ for m in core.command(good).messages] == ["Command"]
+    assert [type(m).__name__ for m in core.command(good).messages] == ["Command", "JointEffortCommand"]

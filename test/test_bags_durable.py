@@ -105,7 +105,7 @@ def test_every_flush_is_recoverable_while_the_writer_is_open(tmp_path: Path, sto
             writer.flush()
             data = load(bag)
             assert len(data.commands) == 100 * i and data.recovered
-            assert data.commands.u[-1].tolist() == [float(i), 99.0]
+            assert data.commands.effort[-1].tolist() == [float(i), 99.0]
     finally:
         writer.close()
     assert load(bag).recovered is None and len(load(bag).commands) == 300

@@ -120,7 +120,7 @@ def test_every_topic_round_trips_exactly(tmp_path: Path, storage: str, version: 
     for name in ("com", "com_velocity", "contact_x", "energy"):
         _assert_equal(getattr(st, name), _expected("/walker/state", name, np.float64))
 
-    _assert_equal(data.commands.u, _expected("/controller/commands", "data", np.float64))
+    _assert_equal(data.commands.effort, _expected("/controller/commands", "data", np.float64))
     _assert_equal(data.torques.u, _expected("/controller/torque", "torque", np.float64))
     assert data.config.data == tuple(msg["data"] for top, _, msg in _samples() if top == "/walker/config")
 
@@ -280,7 +280,7 @@ def test_inputs_dataclasses_numpy_scalars_and_explicit_times(tmp_path: Path) -> 
     _assert_equal(data.state.stamp_ns, np.array([10, 3_000_000_004]))
     _assert_equal(data.state.log_time_ns, np.array([10, 20]))
     _assert_equal(data.clock.stamp_ns, np.array([5_000_000_001, 6_000_000_002]))
-    _assert_equal(data.commands.u, np.array([[1.0, 2.0]]))
+    _assert_equal(data.commands.effort, np.array([[1.0, 2.0]]))
     _assert_equal(data.virtual_gravity.singular, np.array([True]))
     with AnyReader([tmp_path / "bag"]) as reader:
         frames = [reader.deserialize(raw, c.msgtype).header.frame_id
@@ -295,7 +295,7 @@ def test_a_bag_without_messages_loads_as_empty_streams(tmp_path: Path, storage: 
     data = load(tmp_path / "bag")
     assert data.topics == {topic.name: 0 for topic in TOPICS}
     assert data.state.x.shape == (0, 4)
-    assert data.commands.u.shape == (0, 2)
+    assert data.commands.effort.shape == (0, 2)
     assert data.torques.u.shape == (0, 2)
     assert data.config.data == ()
     assert data.virtual_gravity.f_g.shape == (0, 2)

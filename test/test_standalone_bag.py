@@ -13,11 +13,12 @@ from rosbags.highlevel import AnyReader
 
 from compass_walker.bags import BagContentError, BagExistsError, BagSink, BagWriter, analyze, load, record_lockstep
 from compass_walker.bags.analysis import METRIC_FIELDS, compare, replay
-from compass_walker.components.joint_states import JOINT_NAMES
+from compass_walker.components.joint_states import JOINT_NAMES, joint_efforts, model_torques
 from compass_walker.components.messages import (
     Command,
     GaitFailureEvent,
     HeelStrike,
+    JointEffortCommand,
     JointStates,
     StampedVirtualGravity,
     WalkerState,
@@ -116,9 +117,9 @@ def test_runner_bag_decodes_with_only_its_embedded_definitions(runs: dict, stora
     assert config_from_yaml(config_msg.data) == load_config(PRESET).with_changes(steps=steps)
     command = decoded["/controller/commands"][0][1]
     assert [(d.label, d.size, d.stride) for d in command.layout.dim] == [(COMMANDS_LABEL, 2, 2)]
-    assert COMMANDS_LABEL == "stance_ankle,hip"
-    torque = decoded["/controller/torque"][0][1]
-    np.testing.assert_array_equal(torque.torque, command.data)
+    assert COMMANDS_LABEL == "leg0_joint,leg1_joint"
+    torque, state = decoded["/controller/torque"][0][1], decoded["/walker/state"][0][1]
+    np.testing.assert_array_equal(command.data, joint_efforts(torque.torque, state.stance_leg))  # physical order
     # lockstep: every tick holds the command of the state it starts from
     commanded = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist()) for _, m in decoded["/controller/torque"]]
     applied = [(m.header.stamp.sec, m.header.stamp.nanosec, m.torque.tolist())
@@ -138,7 +139,9 @@ def test_stamps_and_log_times_are_the_simulation_time(runs: dict) -> None:
         np.testing.assert_array_equal(stream.stamp_ns, stream.log_time_ns, err_msg=topic.name)
     np.testing.assert_array_equal(data.clock.stamp_ns, data.state.stamp_ns)
     np.testing.assert_array_equal(data.torques.stamp_ns, data.state.stamp_ns)  # each answers its state
-    np.testing.assert_array_equal(data.torques.u, data.commands.u)
+    back = [model_torques(e, leg) for e, leg in zip(data.commands.effort, data.state.stance_leg)]
+    np.testing.assert_allclose(back, data.torques.u, rtol=1e-12, atol=1e-12)
+    assert set(data.state.stance_leg.tolist()) == {0, 1}  # across heel strikes
     np.testing.assert_array_equal(data.heel_strikes.stamp_ns, [stamp_ns(m.t) for m in reference])
     np.testing.assert_array_equal(data.gait_metrics.stamp_ns, data.heel_strikes.stamp_ns)
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -149,17 +152,22 @@ def test_stamps_and_log_times_are_the_simulation_time(runs: dict) -> None:
     assert all(profiles == [] for profiles in qos.values())
 
 
-def test_a_recording_with_receive_times_without_torque_topic_and_config(tmp_path: Path) -> None:
+@pytest.mark.parametrize("preset", [PRESET, REPO / "config" / "ctr_mu8.yaml"], ids=["semicircular", "flat"])
+def test_a_recording_with_receive_times_without_torque_topic_and_config(tmp_path: Path, preset: Path) -> None:
     """Like a ``ros2 bag record`` of /walker/state, /controller/commands and /walker/heel_strike:
     wall-clock log times (each message received a little after it was sent), no stamped torques,
-    no /walker/config. The commands are aligned by log time; the config is given."""
-    config = load_config(PRESET)
+    no /walker/config. The commands are aligned by log time, their joint efforts mapped back to model
+    torques for the stance leg of the state answered (flat feet: with the ankle torque); the config
+    is given."""
+    config = load_config(preset)
     wall = 1_700_000_000_000_000_000
     delay = {"/walker/heel_strike": 20_000, "/clock": 30_000, "/walker/state": 50_000, "/joint_states": 60_000,
              "/controller/commands": 400_000, "/analyzer/virtual_gravity": 700_000}  # ns, all < one tick
-    bag = tmp_path / "bag"
+    bag, commands = tmp_path / "bag", []
     with BagWriter(bag) as writer:
         def sink(msg: object) -> None:
+            if isinstance(msg, Command):
+                commands.append(msg.u)
             for topic, fields in to_fields(msg):
                 if topic in delay:
                     writer.write(topic, wall + stamp_ns(msg.t) + delay[topic], fields)  # type: ignore[attr-defined]
@@ -169,8 +177,10 @@ def test_a_recording_with_receive_times_without_torque_topic_and_config(tmp_path
     assert str(bag) in str(err.value)
     result = replay(load(bag), config)
     assert (result.config_source, result.torque_topic) == ("given", "/controller/commands")
+    np.testing.assert_allclose(result.torques, commands, rtol=1e-12, atol=1e-12)
+    assert np.any(np.abs(result.torques[:, 0]) > 1e-3) == (config.model == "flat")
     _assert_metrics_close(result.metrics, reference, atol=1e-9)
-    assert analyze(bag, PRESET) == result.metrics  # a params YAML path works too
+    assert analyze(bag, preset) == result.metrics  # a params YAML path works too
 
 
 def test_a_fall_is_recorded_up_to_the_failure(tmp_path: Path) -> None:
@@ -206,7 +216,7 @@ def _messages() -> list[object]:
     config = load_config(PRESET)
     sent: list[object] = []
     run_lockstep(config, 1, sink=sent.append)
-    kinds = (WalkerState, JointStates, Command, HeelStrike, StampedVirtualGravity, StepRecord)
+    kinds = (WalkerState, JointStates, Command, JointEffortCommand, HeelStrike, StampedVirtualGravity, StepRecord)
     picked = [next(m for m in sent if isinstance(m, kind)) for kind in kinds]
     return [*picked, GaitFailureEvent(1.5, 3, "hip_on_ground", "the hip reached the ground", (0.1, 0.2, 0.3, 0.4))]
 
@@ -216,7 +226,8 @@ def test_to_fields_gives_plain_values_for_every_component_message(tmp_path: Path
     topics = {type(m).__name__: [topic for topic, _ in to_fields(m)] for m in messages}
     assert topics == {
         "WalkerState": ["/clock", "/walker/state"], "JointStates": ["/joint_states"],
-        "Command": ["/controller/commands", "/controller/torque"], "HeelStrike": ["/walker/heel_strike"],
+        "Command": ["/controller/torque"], "JointEffortCommand": ["/controller/commands"],
+        "HeelStrike": ["/walker/heel_strike"],
         "StampedVirtualGravity": ["/analyzer/virtual_gravity"], "StepRecord": ["/analyzer/gait_metrics"],
         "GaitFailureEvent": ["/walker/gait_failure"]}
     with BagWriter(tmp_path / "bag") as writer:  # the writer checks every field against the .msg

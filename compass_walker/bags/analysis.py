@@ -7,7 +7,8 @@ standalone runner. Torques come from ``/walker/applied_torque`` (what the simula
 held over each tick: exact in every mode); a bag without it falls back to the commands, held
 until the next (exact in lockstep): ``/controller/torque`` (stamped with the state they answer),
 else ``/controller/commands``, each command taken as the answer to the last state logged before
-it. The configuration (model, parameters) comes from the bag's ``/walker/config`` unless one is
+it and its joint efforts mapped back to model torques for that state's stance leg
+(``joint_states.model_torques``). The configuration (model, parameters) comes from the bag's ``/walker/config`` unless one is
 given.
 """
 from __future__ import annotations
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..components.analyzer import AnalyzerCore
+from ..components.joint_states import model_torques
 from ..components.messages import AppliedTorque, Command, HeelStrike, WalkerState
 from ..config import WalkerConfig, load_config
 from ..gait import METRIC_FIELDS, StepRecord
@@ -93,7 +95,8 @@ def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray, np.ndarr
 
     ``/walker/applied_torque`` if it has messages; else ``/controller/torque``; else
     ``/controller/commands``, each command aligned to the last ``/walker/state`` whose log time
-    is not later than its own (commands logged before any state are dropped).
+    is not later than its own (commands logged before any state are dropped), its joint efforts
+    mapped to model torques for that state's stance leg.
     """
     if len(data.applied_torques):
         stream = data.applied_torques
@@ -103,8 +106,10 @@ def torque_samples(data: BagData) -> tuple[str, np.ndarray, np.ndarray, np.ndarr
     if len(data.commands):
         answered = np.searchsorted(data.state.log_time_ns, data.commands.log_time_ns, side="right") - 1
         keep = answered >= 0
-        return (CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.log_time_ns[keep],
-                data.commands.u[keep])
+        stance = data.state.stance_leg[answered[keep]].tolist()
+        u = np.array([model_torques(e, leg) for e, leg in zip(data.commands.effort[keep].tolist(), stance)],
+                     dtype=np.float64).reshape(-1, 2)
+        return CONTROLLER_COMMANDS.name, data.state.stamp_ns[answered[keep]], data.commands.log_time_ns[keep], u
     raise BagContentError(data.path, f"holds no torques ({APPLIED_TORQUE.name}, {CONTROLLER_TORQUE.name} or "
                                      f"{CONTROLLER_COMMANDS.name})")
 

@@ -4,7 +4,7 @@ Every stream has ``log_time_ns`` (int64, the bag's receive/write time), ``stamp_
 message's header stamp; ``/clock``: its ``clock`` field; ``/controller/commands`` and
 ``/walker/config`` have no header, so there it equals ``log_time_ns``) and
 ``t = stamp_ns / 1e9`` (float64 seconds). Other arrays have one row per message, oldest first,
-and keep the ``.msg`` field names, except ``state.x`` (``WalkerState.state``), ``commands.u``
+and keep the ``.msg`` field names, except ``state.x`` (``WalkerState.state``), ``commands.effort``
 (``Float64MultiArray.data``) and ``torques.u``, ``applied_torques.u`` (``TorqueCommand.torque``).
 A topic absent from
 the bag gives an empty stream with the right trailing shapes.
@@ -58,9 +58,10 @@ class WalkerStateStream(Stream):
 
 @dataclass(frozen=True)
 class CommandStream(Stream):
-    """``/controller/commands``: ``u`` (N, 2) = [ankle u1, hip u2] (N m)."""
+    """``/controller/commands``: ``effort`` (N, 2) on the joints (leg0_joint, leg1_joint) (N m),
+    ``joint_states.joint_efforts`` of the model torques for the stance leg of the state answered."""
 
-    u: np.ndarray
+    effort: np.ndarray
 
 
 @dataclass(frozen=True)

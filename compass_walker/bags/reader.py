@@ -324,7 +324,7 @@ def _walker_state(c: _Columns) -> WalkerStateStream:
 
 
 def _commands(c: _Columns) -> CommandStream:
-    return CommandStream(**c.times(None), u=c.rows("data", 2))
+    return CommandStream(**c.times(None), effort=c.rows("data", 2))
 
 
 def _torques(c: _Columns) -> TorqueStream:

@@ -8,7 +8,8 @@ from typing import Any
 
 from ..config import WalkerConfig, config_from_mapping
 from ..controllers import ControllerSingularity
-from .messages import Command, GaitFailureEvent, Notice, WalkerState
+from .joint_states import joint_efforts
+from .messages import Command, GaitFailureEvent, JointEffortCommand, Notice, WalkerState
 from .validation import state_problem
 
 RUNTIME_PARAMETERS = ("law", "phi", "mu", "max_ankle_torque", "max_hip_torque")
@@ -17,19 +18,21 @@ RUNTIME_PARAMETERS = ("law", "phi", "mu", "max_ankle_torque", "max_hip_torque")
 
 @dataclass(frozen=True)
 class CommandResult:
-    """The answer to one state: its command, or the failure report instead (the law is singular
-    there), or neither and a notice (the state was refused)."""
+    """The answer to one state: its command (model torques, and the same as joint efforts for the
+    state's stance leg), or the failure report instead (the law is singular there), or neither and a
+    notice (the state was refused)."""
 
     command: Command | None
     failure: GaitFailureEvent | None = None
     notice: Notice | None = None
+    efforts: JointEffortCommand | None = None
 
     @property
-    def messages(self) -> list[Command | GaitFailureEvent]:
-        """What the controller publishes: the failure if any, else the command (if any)."""
+    def messages(self) -> list[Command | JointEffortCommand | GaitFailureEvent]:
+        """What the controller publishes: the failure if any, else the command and its efforts (if any)."""
         if self.failure is not None:
             return [self.failure]
-        return [self.command] if self.command is not None else []
+        return [m for m in (self.command, self.efforts) if m is not None]
 
 
 class ControllerCore:
@@ -82,4 +85,4 @@ class ControllerCore:
             failure = GaitFailureEvent(state.t, state.step_index, "singularity",
                                        f"the law gave non-finite torques {list(u)}", state.state)
             return CommandResult(None, failure)
-        return CommandResult(Command(state.t, u))
+        return CommandResult(Command(state.t, u), efforts=JointEffortCommand(state.t, joint_efforts(u, state.stance_leg)))

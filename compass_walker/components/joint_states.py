@@ -10,16 +10,16 @@ Efforts are the generalised forces on those coordinates, ``S u`` of Eq. 1 in leg
 stance leg's joint gets ``u1 + u2`` (ankle torque from the ground plus the hip motor's reaction),
 the swing leg's ``-u2``. Hence ``sum(effort * velocity) = dtheta1 u1 + dthetaH u2``, the input
 power of Eq. 3, and the efforts are what an effort controller on these joints must apply.
+The inverse holds for every foot: a free-ankle (semicircular) model's u1 = 0 gives efforts
+(u2, -u2) on (stance, swing), which map back to u1 = 0, u2.
 """
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 JOINT_NAMES = ("leg0_joint", "leg1_joint")
-"""The URDF's moving joints, in physical leg order: the names of /joint_states and /controller/commands."""
-
-COMMAND_JOINTS = ("stance_ankle", "hip")
-"""Order of the torques in TorqueCommand: [u1, u2] in model coordinates (stance ankle, hip)."""
+"""The URDF's moving joints, in physical leg order: the names of /joint_states and the order of
+/controller/commands (whereas TorqueCommand holds the model torques [stance ankle u1, hip u2])."""
 
 
 def _check_leg(stance_leg: int) -> None:

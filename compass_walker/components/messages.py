@@ -57,6 +57,15 @@ class Command:
 
 
 @dataclass(frozen=True)
+class JointEffortCommand:
+    """The same command as physical joint efforts (N m) on ``joint_states.JOINT_NAMES`` (leg 0, leg 1):
+    ``S u`` in leg order (Eq. 1), the ros2_control effort-controller shape of /controller/commands."""
+
+    t: float
+    effort: tuple[float, float]
+
+
+@dataclass(frozen=True)
 class AppliedTorque:
     """Torques [ankle u1, hip u2] (N m) the simulator held over the tick starting at ``t``."""
 

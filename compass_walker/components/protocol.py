@@ -21,15 +21,18 @@ from collections.abc import Sequence
 
 from ..config import WalkerConfig
 from ..topics import stamp_ns
+from .joint_states import JOINT_NAMES
 from .messages import AppliedTorque, Command, GaitFailureEvent, HeelStrike, JointStates, Notice, WalkerState
 from .simulator import LatestCommand, SimulatorCore, ticks
-from .validation import validate_command
+from .validation import MODEL_TORQUES, validate_command
 
 Output = WalkerState | JointStates | AppliedTorque | HeelStrike | GaitFailureEvent | Notice
 FREE_BATCH_TICKS = 8
 """Free-running: ticks integrated per :meth:`SimulatorProtocol.poll` at most (commands are read between)."""
 TORQUE = "/controller/torque"
 COMMANDS = "/controller/commands"
+EFFORTS = f"[{', '.join(JOINT_NAMES)}]"
+"""What /controller/commands holds: efforts on the joints, '[leg0_joint, leg1_joint]'."""
 
 
 def _fmt(values: Sequence[float]) -> str:
@@ -162,7 +165,7 @@ class SimulatorProtocol:
     def _take_latest(self, out: list[Output]) -> tuple[float, float]:
         """Free-running: the command to hold over this tick; a notice when it is not this tick's."""
         tick_ns = stamp_ns(self.core.t)
-        u, age = self.hold.take(tick_ns)
+        u, age = self.hold.take(tick_ns, self.core.stepper.stance_leg)
         if age:
             out.append(Notice("warning", "late", f"free-running: no {TORQUE} for t = {tick_ns / 1e9:.6f} s at its "
                                                  f"tick; held the one of t = {self.hold.t_ns / 1e9:.6f} s "  # type: ignore[operator]
@@ -179,7 +182,7 @@ class SimulatorProtocol:
 
     def _validated(self, topic: str, u) -> tuple[tuple[float, float] | None, list[Output]]:
         try:
-            return validate_command(u), []
+            return validate_command(u, EFFORTS if topic == COMMANDS else MODEL_TORQUES), []
         except (TypeError, ValueError) as exc:
             return None, self._reject(topic, "length" if "elements" in str(exc) else "value", str(exc))
 
@@ -221,8 +224,8 @@ class SimulatorProtocol:
         return self._maybe_step(now)
 
     def on_unstamped(self, u, stamped_publishers: int) -> list[Output]:
-        """A /controller/commands array; held (free-running) only while /controller/torque has no
-        publisher (``stamped_publishers``) and no stamped command has come."""
+        """A /controller/commands array, efforts on (leg0_joint, leg1_joint); held (free-running) only while
+        /controller/torque has no publisher (``stamped_publishers``) and no stamped command has come."""
         values, out = self._validated(COMMANDS, u)
         if values is not None and not self.lockstep and not stamped_publishers:
             self.hold.offer_unstamped(values)

@@ -17,6 +17,7 @@ from .messages import (
     Command,
     GaitFailureEvent,
     HeelStrike,
+    JointEffortCommand,
     JointStates,
     Notice,
     StampedVirtualGravity,
@@ -24,7 +25,7 @@ from .messages import (
 )
 from .protocol import SimulatorProtocol
 
-Message = (WalkerState | JointStates | Command | AppliedTorque | HeelStrike | StepRecord | GaitFailureEvent
+Message = (WalkerState | JointStates | Command | JointEffortCommand | AppliedTorque | HeelStrike | StepRecord | GaitFailureEvent
            | StampedVirtualGravity)
 Sink = Callable[[Message], None]
 

@@ -9,7 +9,7 @@ from ..config import WalkerConfig
 from ..gait import FailureKind, GaitFailure
 from ..limit_cycle import DEFAULT_GUESSES, NoGaitFound, find_limit_cycle
 from ..simulation import HybridStepper
-from .joint_states import JOINT_NAMES, joint_state
+from .joint_states import JOINT_NAMES, joint_state, model_torques
 from .messages import AppliedTorque, Command, GaitFailureEvent, HeelStrike, JointStates, WalkerState
 from .validation import off_tick, validate_command
 
@@ -46,13 +46,16 @@ class LatestCommand:
 
     A stamped command (TorqueCommand) replaces the held one unless it is older; once one has
     arrived, unstamped commands (/controller/commands) are ignored, since their age is unknown.
+    An unstamped command is held as joint efforts, as an effort controller holds them: each tick
+    maps them to model torques for its stance leg (``joint_states.model_torques``), so a heel
+    strike during the hold swaps the legs' roles, not the efforts on the joints.
     ``take`` counts a tick as late when the held command was stamped for an earlier tick, or
     when no command has arrived yet; a tick holding an unstamped command is never counted late.
     """
 
     def __init__(self, dt: float) -> None:
         self.dt_ns = round(dt * 1e9)
-        self.u: tuple[float, float] = (0.0, 0.0)
+        self.u: tuple[float, float] = (0.0, 0.0)  # model torques; joint efforts while unstamped
         self.t_ns: int | None = None    # stamp of the held command; None: unstamped or none yet
         self.unstamped = False
         self.ticks = self.late_ticks = self.uncommanded_ticks = self.max_age = 0
@@ -73,22 +76,24 @@ class LatestCommand:
         self.u, self.t_ns, self.unstamped = u, t_ns, False
         return True
 
-    def offer_unstamped(self, u: tuple[float, float]) -> bool:
-        """An unstamped command; taken only while no stamped command has arrived."""
+    def offer_unstamped(self, effort: tuple[float, float]) -> bool:
+        """An unstamped command, efforts on ``JOINT_NAMES``; taken only while no stamped command has arrived."""
         if self.t_ns is not None:
             return False
-        self.u, self.unstamped = u, True
+        self.u, self.unstamped = effort, True
         return True
 
-    def take(self, tick_ns: int) -> tuple[tuple[float, float], int | None]:
-        """The torque to hold over the tick starting at ``tick_ns``, and its age in ticks
-        (0: on time; None: unstamped or no command yet)."""
+    def take(self, tick_ns: int, stance_leg: int) -> tuple[tuple[float, float], int | None]:
+        """The model torques to hold over the tick starting at ``tick_ns`` with ``stance_leg`` in
+        contact, and the command's age in ticks (0: on time; None: unstamped or no command yet)."""
         self.ticks += 1
+        if self.unstamped:
+            return model_torques(self.u, stance_leg), None
         age = None if self.t_ns is None else round((tick_ns - self.t_ns) / self.dt_ns)
         if age is not None:
             self.max_age = max(self.max_age, age)
             self.late_ticks += age > 0
-        elif not self.unstamped:
+        else:
             self.uncommanded_ticks += 1
         return self.u, age
 

@@ -13,15 +13,19 @@ MAX_TORQUE = 1e6
 parameter ranges allow is ~1e5 N m)."""
 
 
-def validate_command(u: Sequence[float]) -> tuple[float, float]:
-    """A torque command must be two finite numbers [ankle, hip] within +-MAX_TORQUE; raises
+MODEL_TORQUES = "[ankle u1, hip u2]"
+"""What a TorqueCommand holds; /controller/commands holds efforts on (leg0_joint, leg1_joint)."""
+
+
+def validate_command(u: Sequence[float], names: str = MODEL_TORQUES) -> tuple[float, float]:
+    """A torque command must be two finite numbers (``names``) within +-MAX_TORQUE; raises
     ValueError otherwise."""
     try:
         values = [float(v) for v in u]
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"command must be 2 numbers [ankle u1, hip u2] (got {u!r})") from exc
+        raise ValueError(f"command must be 2 numbers {names} (got {u!r})") from exc
     if len(values) != 2:
-        raise ValueError(f"command must have 2 elements [ankle u1, hip u2] (got {len(values)})")
+        raise ValueError(f"command must have 2 elements {names} (got {len(values)})")
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f"command torques must be finite (got {values})")
     if max(abs(v) for v in values) > MAX_TORQUE:

@@ -16,8 +16,10 @@
 The ``controller`` node: ControllerCore answering each ``/walker/state``.
 
 For every state it publishes the torques on ``/controller/torque``
-(TorqueCommand, stamped with the state's stamp: the lockstep answer) and on
-``/controller/commands`` (Float64MultiArray [stance_ankle u1, hip u2]).  At a
+(TorqueCommand [stance ankle u1, hip u2], stamped with the state's stamp: the
+lockstep answer) and on ``/controller/commands`` (Float64MultiArray, the same
+torques as efforts on the joints [leg0_joint, leg1_joint] for the state's
+stance leg: the ros2_control effort-controller shape).  At a
 singular point of the law it publishes a GaitFailure (kind ``singularity``)
 instead of torques; a state that is not finite gets no answer (a warning,
 at most once a second).  ``law``, ``phi``, ``mu``, ``max_ankle_torque`` and

@@ -83,7 +83,7 @@ def test_malformed_commands_are_rejected_and_do_not_change_the_run(start_node, r
     assert not collector[GAIT_FAILURE.name]
     sim_log = procs['simulator'].log()
     for problem in (('rejected /controller/commands: command must have 2 elements '
-                     '[ankle u1, hip u2] (got 1); not integrated'),
+                     '[leg0_joint, leg1_joint] (got 1); not integrated'),
                     ('rejected /controller/commands: command torques must be finite '
                      '(got [nan, 0.0])'),
                     ('rejected /controller/torque: command torques must be finite '
