@@ -52,6 +52,13 @@ def test_markers_tf_and_description_of_the_walk(start_node, ros_node):
     ros_node.spin_until(lambda: len(markers) >= 20, 60, '20 marker arrays')
     procs['simulator'].wait_for_log(r'completed 1 steps?', timeout=60)
 
+    # topics are not ordered with one another: wait for the states (and TF) of the markers shown
+    markers = list(markers)
+    shown_stamps = {stamp_to_ns(m.header.stamp) for a in markers for m in a.markers}
+    ros_node.spin_until(
+        lambda: shown_stamps <= {stamp_to_ns(s.header.stamp) for s in states}
+        and (not tf_available or len(tfs) >= len(markers)), 60, 'the states the markers show')
+
     model = config(DT).build()[0]
     by_stamp = {stamp_to_ns(s.header.stamp): s for s in states}
     ticks = sorted(by_stamp)
