@@ -222,7 +222,7 @@ PARAMETERS: dict[str, Param] = {p.name: p for p in (
     Param("wait_for_subscribers", "integer", 1, "",
           "matched /walker/state subscriptions to wait for before the first state "
           "(lockstep also waits for a /controller/torque publisher)", ("simulator",), (0, 100),
-          remark="the launch file and walker set 2"),
+          remark="the launch file sets 2, the walker 0 (its own nodes are wired in-process)"),
     Param("wait_for_publishers", "bool", True, "",
           "subscribe to /walker/state only once /controller/torque and /walker/heel_strike have a "
           "publisher, so that a simulator waiting for this subscriber starts the run when this node "

@@ -30,6 +30,36 @@ Message = (WalkerState | JointStates | Command | JointEffortCommand | AppliedTor
 Sink = Callable[[Message], None]
 
 
+#: Which component consumes each message, as the suite's nodes subscribe (docs/ros.md): the one
+#: wiring of :func:`run_lockstep` and of the ``walker`` executable's in-process link.
+CONSUMERS: dict[type, tuple[str, ...]] = {
+    WalkerState: ("analyzer", "controller"),
+    Command: ("analyzer", "simulator"),
+    AppliedTorque: ("analyzer",),
+    HeelStrike: ("analyzer",),
+    GaitFailureEvent: ("simulator",),  # the simulator's own, or the controller's report
+}
+
+
+def analyze(ana: AnalyzerCore, msg: Message) -> list:
+    """Hand ``msg`` (a type of :data:`CONSUMERS` with the analyzer) to the analyzer; its outputs."""
+    kind = type(msg)
+    if kind is WalkerState:
+        return ana.on_state(msg)
+    if kind is Command:
+        return ana.on_command(msg)
+    if kind is AppliedTorque:
+        return ana.on_applied(msg)
+    return ana.on_heel_strike(msg)
+
+
+def simulate_on(sim: SimulatorProtocol, msg: Command | GaitFailureEvent, now: float) -> list:
+    """Hand a command or a failure report to the simulator's protocol; what it publishes next."""
+    if type(msg) is Command:
+        return sim.on_torque(stamp_ns(msg.t), msg.u, now)
+    return sim.on_failure(stamp_ns(msg.t), msg.kind, msg.reason)
+
+
 def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
                  x0: Sequence[float] | None = None) -> tuple[list[StepRecord], GaitFailureEvent | None]:
     """Walk ``steps`` heel strikes; every message the ROS suite would publish goes to ``sink``.
@@ -50,24 +80,16 @@ def run_lockstep(config: WalkerConfig, steps: int, sink: Sink | None = None,
         if isinstance(msg, Notice):
             continue
         emit(msg)
-        if isinstance(msg, WalkerState):  # controller and analyzer
-            for item in ana.on_state(msg):
-                _forward(emit, item)
-            answer = ctl.command(msg)
-            queue.extend(answer.messages)
-        elif isinstance(msg, Command):  # analyzer and simulator
-            for item in ana.on_command(msg):
-                _forward(emit, item)
-            queue.extend(sim.on_torque(stamp_ns(msg.t), msg.u, now))
-        elif isinstance(msg, AppliedTorque):
-            for item in ana.on_applied(msg):
-                _forward(emit, item)
-        elif isinstance(msg, HeelStrike):
-            for item in ana.on_heel_strike(msg):
-                _forward(emit, item)
-        elif isinstance(msg, GaitFailureEvent):  # the simulator's own, or the controller's report
+        if isinstance(msg, GaitFailureEvent):
             failure = failure or msg
-            queue.extend(sim.on_failure(stamp_ns(msg.t), msg.kind, msg.reason))
+        for consumer in CONSUMERS.get(type(msg), ()):
+            if consumer == "analyzer":
+                for item in analyze(ana, msg):
+                    _forward(emit, item)
+            elif consumer == "controller":
+                queue.extend(ctl.command(msg).messages)
+            else:
+                queue.extend(simulate_on(sim, msg, now))
     return ana.metrics, failure
 
 

@@ -28,6 +28,7 @@ warning (each case at most once a second).  All of that is AnalyzerCore's.
 
 from compass_walker.components.analyzer import AnalyzerCore
 from compass_walker.components.messages import AppliedTorque, Command
+from compass_walker.components.runner import analyze
 from compass_walker.gait import StepRecord
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
 from compass_walker.topics import ros_name, VIRTUAL_GRAVITY
@@ -45,7 +46,7 @@ HELD_BACK_CHECK = 2.0  # s, wall clock: how often a step waiting for applied tor
 class AnalyzerNode(Node):
     """Recomputes virtual gravity and per-step gait metrics from the raw streams."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, local=False, **kwargs):
         super().__init__('analyzer', **kwargs)
         params.declare(self, params.CONFIG_NAMES + ('wait_for_publishers',),
                        notes={name: NOTE for name in ('law', 'phi', 'mu')})
@@ -53,13 +54,14 @@ class AnalyzerNode(Node):
         self.core = AnalyzerCore(self.config)
         self.report = Reporter(self)
         self.out = Outputs(self, (VIRTUAL_GRAVITY, GAIT_METRICS))
-        needed = [(topic, self.create_subscription(topic_class(topic), ros_name(topic), callback,
-                                                   qos(topic)))
-                  for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
-                                          (APPLIED_TORQUE.name, self._on_applied),
-                                          (HEEL_STRIKE.name, self._on_heel_strike))]
-        self.gate = StateGate(self, self._on_state, needed,
-                              self.get_parameter('wait_for_publishers').value)
+        if not local:  # local: the walker hands each message over in-process (ros/walker.py)
+            needed = [(topic, self.create_subscription(topic_class(topic), ros_name(topic),
+                                                       callback, qos(topic)))
+                      for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
+                                              (APPLIED_TORQUE.name, self._on_applied),
+                                              (HEEL_STRIKE.name, self._on_heel_strike))]
+            self.gate = StateGate(self, self._on_state, needed,
+                                  self.get_parameter('wait_for_publishers').value)
         self._waiting = None
         self.create_timer(HELD_BACK_CHECK, self._check_held_back,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -91,6 +93,10 @@ class AnalyzerNode(Node):
                     f'restored {item.restored_energy:.6g} J, '
                     f'heel-strike loss {item.heel_strike_loss:.6g} J')
         self.out.send(outputs, self.report)
+
+    def feed(self, msg):
+        """Take a component message handed over in-process (``local``)."""
+        self._send(analyze(self.core, msg))
 
     def _on_state(self, msg):
         self._send(self.core.on_state(state_from_msg(msg)))

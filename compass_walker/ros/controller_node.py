@@ -43,23 +43,27 @@ NOTES = dict.fromkeys(RUNTIME_PARAMETERS, 'a change takes effect at the next hee
 class ControllerNode(Node):
     """Maps each walker state to joint torques with the configured law."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, local=False, **kwargs):
         super().__init__('controller', **kwargs)
         params.declare(self, params.CONFIG_NAMES, runtime=RUNTIME_PARAMETERS, notes=NOTES)
         self.core = ControllerCore(params.walker_config(self, params.CONFIG_NAMES))
         self.out = Outputs(self, (CONTROLLER_TORQUE, CONTROLLER_COMMANDS, GAIT_FAILURE))
         self.report = Reporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.ros_name,
-                                 self._on_state, qos(WALKER_STATE.name))
+        if not local:  # local: the walker hands each state over in-process (ros/walker.py)
+            self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.ros_name,
+                                     self._on_state, qos(WALKER_STATE.name))
         self._failed_at = None
         config = self.core.config
         self.get_logger().info(
             f'law {config.law} (phi {config.phi:g} rad, mu {config.mu:g}) on the {config.model} '
-            f'walker; answering {WALKER_STATE.name}')
+            f'walker; answering {"the simulator in-process" if local else WALKER_STATE.name}')
 
     def _on_state(self, msg):
-        state = state_from_msg(msg)
+        self.answer(state_from_msg(msg))
+
+    def answer(self, state):
+        """Publish the answer to a component WalkerState; return the messages published."""
         before = self.core.config
         result = self.core.command(state)
         if self.core.config is not before:
@@ -79,9 +83,10 @@ class ControllerNode(Node):
                     f'{failure.kind} at t = {failure.t:.6f} s (step {failure.step_index}): '
                     f'{failure.reason}; no torque published')
             self.out.publish(failure)
-            return
+            return [failure]
         self._failed_at = None
         self.out.send(result.messages, self.report)
+        return result.messages
 
     def _on_set_parameters(self, parameters):
         changes = {p.name: p.value for p in parameters if p.name in RUNTIME_PARAMETERS}

@@ -108,12 +108,14 @@ class Outputs:
                                               qos(topic.name))
             for topic in topics}
         self._classes = {name: publisher.msg_type for name, publisher in self.publishers.items()}
+        self._latched = {topic.name for topic in topics if topic.latched}
 
     def publish(self, component_msg, skip=()):
         """Publish a component message on its topics that this node publishes, but ``skip``."""
         for topic, fields in to_fields(component_msg):
             publisher = self.publishers.get(topic)
-            if publisher is not None and topic not in skip:
+            if publisher is not None and topic not in skip and (
+                    topic in self._latched or publisher.get_subscription_count()):
                 publisher.publish(fill(self._classes[topic](), fields))
 
     def send(self, items, report):

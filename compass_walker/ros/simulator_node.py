@@ -15,8 +15,8 @@
 """
 The ``simulator`` node: SimulatorProtocol (SimulatorCore and its run protocol) over topics.
 
-Lockstep (default): publish the state of tick k (``/clock``, ``/walker/state``,
-``/joint_states``), wait for the TorqueCommand stamped with tick k's time,
+Lockstep (default): publish the state of tick k (``/walker/state`` first, then
+``/clock`` and ``/joint_states``), wait for the TorqueCommand stamped with tick k's time,
 integrate one control period, publish the heel strikes of that period and the
 state of tick k+1; repeat (``observation_every`` n > 1: ``/clock`` and
 ``/joint_states`` with every n-th tick only).  Without the awaited command for
@@ -25,7 +25,8 @@ state, so a (re)started controller picks the run up where it stopped.
 Free-running (``lockstep: false``): one tick per ``control_period /
 real_time_factor`` with the latest valid command (``LatestCommand``: the
 stamped TorqueCommand; ``/controller/commands`` only while /controller/torque
-has no publisher and none has come).  A tick whose own command has not
+has no publisher and none has come; a lockstep simulator does not subscribe
+to it).  A tick whose own command has not
 arrived holds the previous one: it is counted, warned about (throttled) and
 summed up when the run ends.  The first tick of a run waits for a command (at
 most ``lockstep_timeout``).  Each tick's held torque is published on
@@ -35,7 +36,9 @@ A command that is not two finite numbers, or (lockstep) not stamped with the
 awaited tick, or (free-running) not stamped with a tick that exists, is
 rejected with a logged reason (each case at most once a second) and never
 integrated.  A fall is published on ``/walker/gait_failure``; the node then
-holds until ``~/reset``.  The protocol itself is
+holds until ``~/reset``.  With ``local`` (the ``walker``) the commands and
+failure reports come from the walker's own controller by a call
+(``deliver``), not from topics.  The protocol itself is
 compass_walker.components.protocol; this node only wires it.  When a run
 ends it logs a ``loop:`` line (components.loop_stats): the wall-clock
 real-time factor after two warm-up steps and the state -> torque latency.
@@ -45,8 +48,10 @@ See docs/ros.md.
 import time
 
 from compass_walker.components.loop_stats import LoopStats
-from compass_walker.components.messages import HeelStrike, JointStates, Notice, WalkerState
+from compass_walker.components.messages import GaitFailureEvent, HeelStrike, JointStates, Notice
+from compass_walker.components.messages import WalkerState
 from compass_walker.components.protocol import SimulatorProtocol
+from compass_walker.components.runner import simulate_on
 from compass_walker.topics import APPLIED_TORQUE, CLOCK, config_fields, CONTROLLER_COMMANDS
 from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES
 from compass_walker.topics import ros_name, WALKER_CONFIG, WALKER_STATE
@@ -72,7 +77,7 @@ RUN_ENDS = ('finished', 'fall', 'controller failure')
 class SimulatorNode(Node):
     """Publishes the walker's state each tick; integrates on each accepted command."""
 
-    def __init__(self, defaults=None, **kwargs):
+    def __init__(self, defaults=None, local=False, **kwargs):
         super().__init__('simulator', **kwargs)
         params.declare(self, params.SIMULATOR_NAMES, runtime=RUNTIME, notes=NOTES,
                        defaults=defaults)
@@ -92,9 +97,13 @@ class SimulatorNode(Node):
         self.out = Outputs(self, (WALKER_CONFIG, *clock, WALKER_STATE, JOINT_STATES,
                                   APPLIED_TORQUE, HEEL_STRIKE, GAIT_FAILURE))
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.torque_sub = self._subscribe(CONTROLLER_TORQUE.name, self._on_torque)
-        self._subscribe(CONTROLLER_COMMANDS.name, self._on_commands)
-        self._subscribe(GAIT_FAILURE.name, self._on_failure)
+        self.link = None  # the walker's in-process link (ros/walker.py), set when local
+        self.local = local
+        if not local:
+            self.torque_sub = self._subscribe(CONTROLLER_TORQUE.name, self._on_torque)
+            self._subscribe(GAIT_FAILURE.name, self._on_failure)
+            if not config.lockstep:  # the fallback of free-running only
+                self._subscribe(CONTROLLER_COMMANDS.name, self._on_commands)
         self.create_service(Reset, '~/reset', self._on_reset)
         self.create_service(Trigger, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/resume', self._on_resume)
@@ -112,7 +121,8 @@ class SimulatorNode(Node):
             f'{mode}, real-time factor {pace}, steps {config.steps or "unlimited"}, '
             f'x0 = [{", ".join(f"{v:.6g}" for v in run.x0)}]; waiting for {self.wait_for} '
             f'subscriber(s) of {WALKER_STATE.name}'
-            + (f' and a publisher of {CONTROLLER_TORQUE.name}' if run.lockstep else ''))
+            + (f' and a publisher of {CONTROLLER_TORQUE.name}' if run.lockstep and not local
+               else ''))
 
     def _subscribe(self, topic, callback):
         return self.create_subscription(topic_class(topic), ros_name(topic), callback, qos(topic))
@@ -127,7 +137,8 @@ class SimulatorNode(Node):
         if not items:
             return
         now = time.monotonic()
-        for item in items:
+        # the awaited state first: the controller starts on it while the rest goes out
+        for item in sorted(items, key=lambda item: type(item) is not WalkerState):
             kind = type(item)
             if kind is Notice:
                 self.report(item)
@@ -144,6 +155,8 @@ class SimulatorNode(Node):
                 if kind is HeelStrike:
                     self.loop.heel_strike(now, item.t)
                 self.out.publish(item)
+        if self.link is not None:
+            self.link.sent(items)
 
     def _observed(self, t):
         """Whether the tick at ``t`` publishes /clock and /joint_states."""
@@ -172,7 +185,7 @@ class SimulatorNode(Node):
         """Return the start condition: /walker/state subscribers (lockstep: and a controller)."""
         if self.out.publishers[WALKER_STATE.name].get_subscription_count() < self.wait_for:
             return False
-        return not self.run.lockstep or self._torque_publishers() > 0
+        return not self.run.lockstep or self.local or self._torque_publishers() > 0
 
     def _torque_publishers(self):
         return matched_publishers(self, self.torque_sub, CONTROLLER_TORQUE.name)
@@ -182,6 +195,13 @@ class SimulatorNode(Node):
         now = time.monotonic()
         self.loop.answered(now)
         self._send(self.run.on_torque(stamp_to_ns(msg.header.stamp), msg.torque, now))
+
+    def deliver(self, msg):
+        """Take a component Command or GaitFailureEvent handed over in-process (``local``)."""
+        now = time.monotonic()
+        if type(msg) is not GaitFailureEvent:
+            self.loop.answered(now)
+        self._send(simulate_on(self.run, msg, now))
 
     def _on_commands(self, msg):
         self._send(self.run.on_unstamped(msg.data, self._torque_publishers()))

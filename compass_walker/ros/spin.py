@@ -115,18 +115,21 @@ def init(args, stop):
     compat.init_without_signal_handlers(args if args is not None else sys.argv)
 
 
-def run(factories, args=None):
+def run(factories, args=None, wire=None):
     """
     Init rclpy, build ``factories`` ``[(name, callable)]``, spin them until stopped.
 
-    Each node has its own executor (``compat.executor_class()``: the
-    EventsExecutor where the distro has it) on its own thread (the first
-    on the main thread, where the signals arrive), so the three nodes of
-    ``walker`` run as three processes would, without sharing a wait set.
-    rclpy's MultiThreadedExecutor is not used: with rclpy 7.1.6 it stalled
-    them (its wait loop at 100 % CPU, a few ticks per second) whenever another
-    process subscribed to their topics (cf. ros2/rclpy#1223).  An exception in
-    a node's thread stops all of them and propagates.
+    Without ``wire`` each node has its own executor (``compat.executor_class()``:
+    the EventsExecutor where the distro has it) on its own thread (the first on
+    the main thread, where the signals arrive), so nodes talking over topics
+    run as separate processes would, without sharing a wait set.  rclpy's
+    MultiThreadedExecutor is not used: with rclpy 7.1.6 it stalled them (its
+    wait loop at 100 % CPU, a few ticks per second) whenever another process
+    subscribed to their topics (cf. ros2/rclpy#1223).  With ``wire`` (called
+    with the executor and the built nodes: the ``walker``'s in-process link)
+    all the nodes share one executor on the main thread, so the calls between
+    them need no lock.
+    An exception in a node's thread stops all of them and propagates.
     """
     stop = StopRequest()
     init(args, stop)
@@ -135,9 +138,15 @@ def run(factories, args=None):
         for name, factory in factories:
             nodes.append(build(factory, name))
         executor_class = compat.executor_class()
-        executors = [executor_class() for _ in nodes]
-        for executor, node in zip(executors, nodes):
-            executor.add_node(node)
+        if wire is not None:
+            executors = [executor_class()]
+            for node in nodes:
+                executors[0].add_node(node)
+            wire(executors[0], *nodes)
+        else:
+            executors = [executor_class() for _ in nodes]
+            for executor, node in zip(executors, nodes):
+                executor.add_node(node)
         errors = []
 
         def worker(executor):
@@ -152,10 +161,11 @@ def run(factories, args=None):
                    for executor, node in zip(executors[1:], nodes[1:])]
         for thread in threads:
             thread.start()
-        if threads:
+        if len(nodes) > 1:
+            layout = (f'{len(nodes)} threads, one {executor_class.__name__} each' if threads
+                      else f'one {executor_class.__name__}, wired in-process')
             get_logger('compass_walker').info(
-                f'spinning {", ".join(n.get_name() for n in nodes)} on {len(nodes)} threads, '
-                f'one {executor_class.__name__} each')
+                f'spinning {", ".join(n.get_name() for n in nodes)} on {layout}')
         try:
             spin_until_stopped(executors[0], stop)
         finally:

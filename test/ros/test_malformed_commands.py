@@ -15,14 +15,15 @@
 """
 Malformed commands on both command topics never reach the integrator.
 
-A second test sends malformed or hostile messages on every topic the nodes
-subscribe to (see its docstring).
-
-A second publisher sends, during the run, a wrong-length and a NaN
-Float64MultiArray on ``/controller/commands`` and a NaN, an infinite and a
+A second publisher sends, during a lockstep run, a NaN, an infinite and a
 wrongly stamped TorqueCommand on ``/controller/torque``: each is rejected
 with a logged error naming the problem, and the run's metrics equal an
-undisturbed run's.
+undisturbed run's.  A lockstep simulator does not subscribe to
+``/controller/commands`` (only free-running falls back on it): a
+free-running simulator rejects a wrong-length and a NaN Float64MultiArray
+there and walks with the valid commands only.  A third test sends malformed
+or hostile messages on every topic the nodes subscribe to (see its
+docstring).
 """
 
 import math
@@ -37,7 +38,7 @@ from compass_walker.topics import GAIT_FAILURE, GAIT_METRICS, HEEL_STRIKE, JOINT
 from compass_walker.topics import to_fields, WALKER_STATE
 from std_srvs.srv import Trigger
 from walker_suite import as_dicts, call_service, Collector, config, max_relative_difference
-from walker_suite import SAME_RUN_RTOL, spin_for, start_suite, wait_for_metrics
+from walker_suite import PRESET, SAME_RUN_RTOL, spin_for, start_suite, wait_for_metrics
 
 DT = 0.004
 STEPS = 3
@@ -55,9 +56,9 @@ def test_malformed_commands_are_rejected_and_do_not_change_the_run(start_node, r
                         collector=collector, ros_node=ros_node)
     states = collector[WALKER_STATE.name]
     ros_node.spin_until(  # the simulator and the analyzer hear this test's publishers
-        lambda: (torque_pub.get_subscription_count() >= 2
-                 and commands_pub.get_subscription_count() >= 1 and states),
+        lambda: torque_pub.get_subscription_count() >= 2 and states,
         30, 'matched command publishers')
+    assert commands_pub.get_subscription_count() == 0  # lockstep: nobody takes the fallback
 
     def torque(stamp, values):
         msg = topic_class(CONTROLLER_TORQUE.name)()
@@ -71,9 +72,7 @@ def test_malformed_commands_are_rejected_and_do_not_change_the_run(start_node, r
         return msg
 
     stamp = states[-1].header.stamp
-    commands_pub.publish(commands([1.0]))
-    commands_pub.publish(commands([math.nan, 0.0]))
-    commands_pub.publish(commands([0.0, 1.0, 2.0]))
+    commands_pub.publish(commands([0.0, 1.0, 2.0]))  # taken by nobody, integrated by nobody
     torque_pub.publish(torque(stamp, [math.nan, 0.0]))
     torque_pub.publish(torque(stamp, [0.0, math.inf]))
     future = type(stamp)(sec=stamp.sec + 50, nanosec=stamp.nanosec)  # never a tick of this run
@@ -82,11 +81,7 @@ def test_malformed_commands_are_rejected_and_do_not_change_the_run(start_node, r
     ours = wait_for_metrics(ros_node, collector, STEPS, procs)
     assert not collector[GAIT_FAILURE.name]
     sim_log = procs['simulator'].log()
-    for problem in (('rejected /controller/commands: command must have 2 elements '
-                     '[leg0_joint, leg1_joint] (got 1); not integrated'),
-                    ('rejected /controller/commands: command torques must be finite '
-                     '(got [nan, 0.0])'),
-                    ('rejected /controller/torque: command torques must be finite '
+    for problem in (('rejected /controller/torque: command torques must be finite '
                      '(got [nan, 0.0])'),
                     'but the simulation waits for the command of t ='):
         assert problem in sim_log, (problem, sim_log)
@@ -99,6 +94,32 @@ def test_malformed_commands_are_rejected_and_do_not_change_the_run(start_node, r
     assert worst[0] <= SAME_RUN_RTOL, worst
     for name, proc in procs.items():
         assert proc.stop() == 0, (name, proc.log())
+
+
+def test_free_running_simulator_rejects_malformed_commands(start_node, ros_node):
+    """No controller: a free-running simulator holds /controller/commands, only the valid ones."""
+    commands_pub = _publisher(ros_node.node, CONTROLLER_COMMANDS.name)
+    collector = Collector(ros_node, APPLIED_TORQUE.name, WALKER_STATE.name)
+    sim = start_node('simulator', params_file=PRESET, parameters={
+        'control_period': DT, 'steps': 1, 'lockstep': False, 'real_time_factor': 1.0,
+        'wait_for_subscribers': 1})
+    ros_node.spin_until(lambda: commands_pub.get_subscription_count() >= 1, 30,
+                        'the simulator subscribed to /controller/commands')
+    commands = topic_class(CONTROLLER_COMMANDS.name)
+    commands_pub.publish(commands(data=[1.0]))
+    commands_pub.publish(commands(data=[math.nan, 0.0]))
+    commands_pub.publish(commands(data=[0.0, 0.0]))
+    sim.wait_for_log(r'(completed 1 steps|the walker fell) at t = ', timeout=300)
+    log = sim.log()
+    for problem in (('rejected /controller/commands: command must have 2 elements '
+                     '[leg0_joint, leg1_joint] (got 1); not integrated'),
+                    ('rejected /controller/commands: command torques must be finite '
+                     '(got [nan, 0.0])')):
+        assert problem in log, (problem, log)
+    applied = collector[APPLIED_TORQUE.name]
+    ros_node.spin_until(lambda: applied, 30, 'applied torques')
+    assert all(list(a.torque) == [0.0, 0.0] for a in applied)
+    assert sim.stop() == 0, sim.log()
 
 
 HOSTILE = 'hostile'  # the kind of the test's own GaitFailure reports
@@ -124,8 +145,8 @@ def test_hostile_messages_on_every_subscribed_topic_are_refused_once(start_node,
     integrated, and the run's metrics are an undisturbed run's.
     """
     node = ros_node.node
-    topics = (CONTROLLER_TORQUE.name, CONTROLLER_COMMANDS.name, WALKER_STATE.name,
-              APPLIED_TORQUE.name, HEEL_STRIKE.name, GAIT_FAILURE.name)
+    topics = (CONTROLLER_TORQUE.name, WALKER_STATE.name, APPLIED_TORQUE.name, HEEL_STRIKE.name,
+              GAIT_FAILURE.name)
     pubs = {topic: _publisher(node, topic) for topic in topics}
     collector = Collector(ros_node, GAIT_METRICS.name, GAIT_FAILURE.name, WALKER_STATE.name,
                           JOINT_STATES.name, CONTROLLER_TORQUE.name)
@@ -178,9 +199,6 @@ def test_hostile_messages_on_every_subscribed_topic_are_refused_once(start_node,
     for _ in range(2):
         for topic, msg in hostile:
             pubs[topic].publish(_message(msg, topic))
-        commands = topic_class(CONTROLLER_COMMANDS.name)
-        pubs[CONTROLLER_COMMANDS.name].publish(commands(data=[1.0]))
-        pubs[CONTROLLER_COMMANDS.name].publish(commands(data=[math.nan, 0.0]))
     spin_for(ros_node, 0.5)
     assert call_service(ros_node, Trigger, '/simulator/resume').success
 
@@ -197,8 +215,6 @@ def test_hostile_messages_on_every_subscribed_topic_are_refused_once(start_node,
         'simulator': ['rejected /controller/torque: command torques must be',
                       's (a late duplicate); not integrated',
                       'a second, different command for t =',
-                      'rejected /controller/commands: command must have 2 elements',
-                      'rejected /controller/commands: command torques must be finite',
                       'ignored a gait failure (hostile)'],
         'controller': ['ignored /walker/state stamped'],
         'analyzer': [f'ignored /walker/state stamped t = {last.t:.9f} s: non-finite',

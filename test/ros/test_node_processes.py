@@ -63,8 +63,8 @@ def test_node_starts_exposes_parameters_and_stops_on_sigint(
     assert proc.stop(timeout=15) == 0, proc.log()
     if executable == 'walker':
         from compass_walker.ros import compat
-        assert ('spinning controller, analyzer, simulator on 3 threads, '
-                f'one {compat.executor_class().__name__} each' in proc.log())
+        assert ('spinning controller, analyzer, simulator on one '
+                f'{compat.executor_class().__name__}, wired in-process' in proc.log())
 
 
 def _check_descriptors(ros_node, params, node_name):

@@ -45,7 +45,7 @@ def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
     refused = start_node('recorder', parameters={'output': str(existing)})
     collector = Collector(ros_node, GAIT_METRICS.name)
     walker = start_node('walker', params_file=PRESET,
-                        parameters={'control_period': DT, 'wait_for_subscribers': 4})
+                        parameters={'control_period': DT, 'wait_for_subscribers': 2})
     ours = wait_for_metrics(ros_node, collector, 2, {'walker': walker, **{
         f'recorder {sig.name}': proc for sig, proc in recorders.items()}})
     for sig, proc in recorders.items():
