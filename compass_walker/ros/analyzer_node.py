@@ -31,13 +31,13 @@ from compass_walker.components.messages import AppliedTorque, Command
 from compass_walker.components.runner import analyze
 from compass_walker.gait import StepRecord
 from compass_walker.topics import APPLIED_TORQUE, CONTROLLER_TORQUE, GAIT_METRICS, HEEL_STRIKE
-from compass_walker.topics import ros_name, VIRTUAL_GRAVITY
+from compass_walker.topics import VIRTUAL_GRAVITY
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from . import params, spin
-from .convert import command_from_msg, heel_strike_from_msg, Outputs, qos, Reporter, StateGate
-from .convert import state_from_msg, topic_class
+from .convert import command_from_msg, heel_strike_from_msg, Outputs, Reporter, StateGate
+from .convert import state_from_msg, subscribe
 
 NOTE = 'the analysis uses the model and physical parameters only'
 HELD_BACK_CHECK = 2.0  # s, wall clock: how often a step waiting for applied torques is checked
@@ -55,8 +55,7 @@ class AnalyzerNode(Node):
         self.report = Reporter(self)
         self.out = Outputs(self, (VIRTUAL_GRAVITY, GAIT_METRICS))
         if not local:  # local: the walker hands each message over in-process (ros/walker.py)
-            needed = [(topic, self.create_subscription(topic_class(topic), ros_name(topic),
-                                                       callback, qos(topic)))
+            needed = [(topic, subscribe(self, topic, callback))
                       for topic, callback in ((CONTROLLER_TORQUE.name, self._on_torque),
                                               (APPLIED_TORQUE.name, self._on_applied),
                                               (HEEL_STRIKE.name, self._on_heel_strike))]

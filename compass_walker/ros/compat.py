@@ -25,6 +25,7 @@ import xml.etree.ElementTree as ET
 
 import rclpy
 import rclpy.executors
+import rclpy.impl.implementation_singleton
 import rclpy.signals
 import rclpy.topic_endpoint_info
 
@@ -78,6 +79,16 @@ HAS_TYPE_HASHES = hasattr(rclpy.topic_endpoint_info.TopicEndpointInfo, 'topic_ty
 def topic_type_hash(endpoint_info):
     """Return the ``RIHS01_<hex>`` type hash of a ``TopicEndpointInfo``, or None (Humble)."""
     return str(endpoint_info.topic_type_hash) if HAS_TYPE_HASHES else None
+
+
+#: Whether a publisher takes serialized CDR bytes (``Publisher.publish(bytes)``).
+PUBLISHES_SERIALIZED = hasattr(rclpy.impl.implementation_singleton.rclpy_implementation.Publisher,
+                               'publish_raw')
+
+
+def typestore_distro():
+    """Return the rosbags typestore whose standard types are this distribution's messages."""
+    return 'humble' if distro() == 'humble' else 'jazzy'  # Kilted: Jazzy's definitions
 
 
 #: Environment variable that overrides the executor choice: ``events`` or ``single``.

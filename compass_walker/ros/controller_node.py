@@ -35,7 +35,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
 from . import params, spin
-from .convert import Outputs, qos, Reporter, state_from_msg, topic_class
+from .convert import Outputs, Reporter, state_from_msg, subscribe
 
 NOTES = dict.fromkeys(RUNTIME_PARAMETERS, 'a change takes effect at the next heel strike')
 
@@ -51,8 +51,7 @@ class ControllerNode(Node):
         self.report = Reporter(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if not local:  # local: the walker hands each state over in-process (ros/walker.py)
-            self.create_subscription(topic_class(WALKER_STATE.name), WALKER_STATE.ros_name,
-                                     self._on_state, qos(WALKER_STATE.name))
+            subscribe(self, WALKER_STATE.name, self._on_state)
         self._failed_at = None
         config = self.core.config
         self.get_logger().info(

@@ -17,10 +17,13 @@ Component dataclasses <-> rclpy messages, and the QoS of the suite's topics.
 
 Outbound there is no conversion of values here: compass_walker.topics.to_fields
 turns a component message into ``(topic, fields)`` (the same dicts the bag
-writer stores) and ``fill`` only copies those fields onto the rclpy message
-of the topic's type.  Inbound, ``*_from_msg`` read the three streams the
-controller and the analyzer consume back into component dataclasses, with
-``t = stamp_ns / 1e9``.
+writer stores), which ``Outputs`` packs into CDR bytes with the bag writer's
+encoders (compass_walker.bags.cdr) and publishes serialized, or (where rclpy
+takes no bytes) ``fill`` copies onto the rclpy message of the topic's type.
+Inbound, ``subscribe`` takes the streams serialized and decodes them with
+rosbags (about half the CPU of rclpy's message objects either way, README
+Performance), and ``*_from_msg`` read them back into component dataclasses,
+with ``t = stamp_ns / 1e9``; they accept rclpy and rosbags messages alike.
 """
 
 import importlib
@@ -30,6 +33,8 @@ import time
 from compass_walker.components.messages import Command, HeelStrike, Notice, Throttle, WalkerState
 from compass_walker.topics import NS_PER_S, ros_name, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from . import compat
 
 STREAM_DEPTH = 5000
 """History depth of the streamed topics, publishers and subscriptions alike.
@@ -99,8 +104,44 @@ def fill(msg, fields):
     return msg
 
 
+_TYPESTORE = []
+
+
+def typestore():
+    """Return the rosbags typestore of this distribution with the suite's types (built once)."""
+    if not _TYPESTORE:
+        from compass_walker.bags.typestore import build_typestore
+        _TYPESTORE.append(build_typestore(compat.typestore_distro()))
+    return _TYPESTORE[0]
+
+
+def encoder(topic_name):
+    """Return the CDR encoder of a suite topic's ``to_fields`` (the bag writer's)."""
+    from compass_walker.bags.cdr import compile_encoder
+    return compile_encoder(typestore(), TOPIC_TYPES[topic_name])
+
+
+def subscribe(node, topic_name, callback):
+    """
+    Subscribe ``callback`` to a suite topic, relative to the node's namespace.
+
+    The message is taken serialized and decoded by rosbags (the callback gets
+    a rosbags message: the same field names and values as rclpy's).
+    """
+    msgtype = TOPIC_TYPES[topic_name]
+    decode = typestore().deserialize_cdr
+    return node.create_subscription(
+        topic_class(topic_name), ros_name(topic_name),
+        lambda data: callback(decode(data, msgtype)), qos(topic_name), raw=True)
+
+
 class Outputs:
-    """Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs."""
+    """
+    Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs.
+
+    A streamed topic without a subscriber is not published (volatile: nobody
+    could receive it).
+    """
 
     def __init__(self, node, topics):
         self.publishers = {
@@ -109,13 +150,19 @@ class Outputs:
             for topic in topics}
         self._classes = {name: publisher.msg_type for name, publisher in self.publishers.items()}
         self._latched = {topic.name for topic in topics if topic.latched}
+        self._encoders = ({name: encoder(name) for name in self.publishers}
+                          if compat.PUBLISHES_SERIALIZED else None)
 
     def publish(self, component_msg, skip=()):
         """Publish a component message on its topics that this node publishes, but ``skip``."""
         for topic, fields in to_fields(component_msg):
             publisher = self.publishers.get(topic)
-            if publisher is not None and topic not in skip and (
-                    topic in self._latched or publisher.get_subscription_count()):
+            if publisher is None or topic in skip or (
+                    topic not in self._latched and not publisher.get_subscription_count()):
+                continue
+            if self._encoders is not None:
+                publisher.publish(self._encoders[topic](fields))
+            else:
                 publisher.publish(fill(self._classes[topic](), fields))
 
     def send(self, items, report):
@@ -184,8 +231,11 @@ class StateGate:
 
     def _subscribe(self):
         topic = WALKER_STATE.name
-        self.subscription = self.node.create_subscription(
-            topic_class(topic), ros_name(topic), self.callback, qos(topic), raw=self.raw)
+        if self.raw:  # the CDR bytes themselves
+            self.subscription = self.node.create_subscription(
+                topic_class(topic), ros_name(topic), self.callback, qos(topic), raw=True)
+        else:
+            self.subscription = subscribe(self.node, topic, self.callback)
         if self.timer is not None:
             self.node.get_logger().info(
                 f'{", ".join(t for t, _ in self.needed)} connected: subscribed to {topic}')

@@ -62,7 +62,8 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from . import params, spin
-from .convert import matched_publishers, Outputs, qos, Reporter, stamp_to_ns, topic_class
+from .convert import matched_publishers, Outputs, qos, Reporter, stamp_to_ns, subscribe
+from .convert import topic_class
 
 RUNTIME = ('real_time_factor', 'lockstep_timeout')
 NOTES = dict.fromkeys(
@@ -100,10 +101,12 @@ class SimulatorNode(Node):
         self.link = None  # the walker's in-process link (ros/walker.py), set when local
         self.local = local
         if not local:
-            self.torque_sub = self._subscribe(CONTROLLER_TORQUE.name, self._on_torque)
-            self._subscribe(GAIT_FAILURE.name, self._on_failure)
+            self.torque_sub = subscribe(self, CONTROLLER_TORQUE.name, self._on_torque)
+            subscribe(self, GAIT_FAILURE.name, self._on_failure)
             if not config.lockstep:  # the fallback of free-running only
-                self._subscribe(CONTROLLER_COMMANDS.name, self._on_commands)
+                self.create_subscription(topic_class(CONTROLLER_COMMANDS.name),
+                                         ros_name(CONTROLLER_COMMANDS.name), self._on_commands,
+                                         qos(CONTROLLER_COMMANDS.name))
         self.create_service(Reset, '~/reset', self._on_reset)
         self.create_service(Trigger, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/resume', self._on_resume)
@@ -123,9 +126,6 @@ class SimulatorNode(Node):
             f'subscriber(s) of {WALKER_STATE.name}'
             + (f' and a publisher of {CONTROLLER_TORQUE.name}' if run.lockstep and not local
                else ''))
-
-    def _subscribe(self, topic, callback):
-        return self.create_subscription(topic_class(topic), ros_name(topic), callback, qos(topic))
 
     def _send(self, items):
         """

@@ -41,7 +41,7 @@ from rclpy.node import Node
 
 from . import params, spin
 from .convert import command_from_msg, fill, LATCHED_QOS, message_class, state_from_msg
-from .convert import stamp_to_ns, STREAM_QOS
+from .convert import stamp_to_ns, STREAM_QOS, subscribe
 
 OWN_PARAMETERS = {
     'publish_every': (10, ParameterDescriptor(
@@ -81,10 +81,8 @@ class VisualizerNode(Node):
         except ImportError:
             self.tf = None
             self.get_logger().warning('tf2_msgs cannot be imported: no TF is published')
-        self.create_subscription(message_class(WALKER_STATE.msgtype), WALKER_STATE.ros_name,
-                                 self._on_state, STREAM_QOS)
-        self.create_subscription(message_class(APPLIED_TORQUE.msgtype), APPLIED_TORQUE.ros_name,
-                                 self._on_applied, STREAM_QOS)
+        subscribe(self, WALKER_STATE.name, self._on_state)
+        subscribe(self, APPLIED_TORQUE.name, self._on_applied)
         self.count, self.pending = 0, {}
         self.get_logger().info(
             f'showing every {self.every}th state of the {self.config.model} walker in '
