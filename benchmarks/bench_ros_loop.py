@@ -2,7 +2,7 @@
 
 Run inside the ROS environment (``bash tools/ros_dev_env.sh && . .venv-ros-jazzy/ros_env.sh``):
 
-    python benchmarks/bench_ros_loop.py [--steps 10] [--periods 0.001 0.004] [--profile] [--free-running]
+    python benchmarks/bench_ros_loop.py [--steps 10] [--periods 0.001 0.004] [--repeat 3] [--profile] [--free-running]
 
 The Fig. 8 preset (``config/uvpdw.yaml``) walks ``--steps`` steps in lockstep, as fast as possible,
 once per (executor, control period, layout): the three nodes in their own processes, and the
@@ -11,7 +11,7 @@ Each figure is the simulator's own ``loop:`` line (compass_walker.components.loo
 real-time factor (simulated / wall time from the heel strike of step 2 to the last one) and the
 state -> torque latency at the simulator (median and 99th percentile).  ``--profile`` runs each
 node of a three-process 1 ms run under cProfile and prints, per tick, where each process spends
-its time; ``--free-running`` runs the three processes at real_time_factor 1 and prints the
+its time; ``--free-running`` runs both layouts at real_time_factor 1 and prints the
 simulator's summary (how many late commands).
 """
 from __future__ import annotations
@@ -99,23 +99,35 @@ def run(workdir: pathlib.Path, layout: str, executor: str, period: float, steps:
         suite.stop()
 
 
-def lockstep_table(workdir: pathlib.Path, steps: int, periods: list[float], executors: list[str]) -> None:
-    print(f"Lockstep, Fig. 8 preset, {steps} steps (RTF from step 2 on), as fast as possible")
+def lockstep_table(workdir: pathlib.Path, steps: int, periods: list[float], executors: list[str],
+                   repeat: int = 1) -> None:
+    print(f"Lockstep, Fig. 8 preset, {steps} steps (RTF from step 2 on), as fast as possible"
+          + (f", {repeat} rounds (every configuration once per round; the median round shown)"
+             if repeat > 1 else ""))
     print(f"{'layout':<12} {'executor':<9} {'period':>7} {'RTF':>7} {'median us':>10} {'p99 us':>8}  "
-          "CPU us per tick (whole run) by process")
-    for period in periods:
-        for layout in LAYOUTS:
-            for executor in executors:
-                tag = f"{layout.replace(' ', '_')}_{executor}_{period:g}"
-                log, cpu = run(workdir / tag, layout, executor, period, steps)
-                match = LOOP.search(log)
-                if match is None:
-                    print(f"{layout:<12} {executor:<9} {period * 1e3:>5g}ms  (no loop line; see {workdir / tag})")
-                    continue
-                rtf, median, p99, ticks = float(match[3]), int(match[5]), int(match[6]), int(match[4])
-                per_tick = ", ".join(f"{name} {seconds / ticks * 1e6:.0f}" for name, seconds in cpu.items())
-                print(f"{layout:<12} {executor:<9} {period * 1e3:>5g}ms {rtf:>7.3f} {median:>10d} {p99:>8d}  "
-                      f"{per_tick}", flush=True)
+          "CPU us per tick (whole run) by process" + ("; RTF of each round" if repeat > 1 else ""))
+    configurations = [(period, layout, executor) for period in periods for layout in LAYOUTS
+                      for executor in executors]
+    rows: dict[tuple, list] = {c: [] for c in configurations}
+    for round_ in range(repeat):
+        for period, layout, executor in configurations:
+            tag = f"{layout.replace(' ', '_')}_{executor}_{period:g}_{round_}"
+            log, cpu = run(workdir / tag, layout, executor, period, steps)
+            match = LOOP.search(log)
+            if match is None:
+                print(f"{layout:<12} {executor:<9} {period * 1e3:>5g}ms  (no loop line; see {workdir / tag})")
+                continue
+            rows[(period, layout, executor)].append((float(match[3]), int(match[5]), int(match[6]),
+                                                     int(match[4]), cpu))
+    for (period, layout, executor), runs in rows.items():
+        if not runs:
+            continue
+        runs.sort(key=lambda r: r[0])
+        rtf, median, p99, ticks, cpu = runs[len(runs) // 2]
+        per_tick = ", ".join(f"{name} {seconds / ticks * 1e6:.0f}" for name, seconds in cpu.items())
+        each = f"; {' '.join(f'{r[0]:.2f}' for r in runs)}" if repeat > 1 else ""
+        print(f"{layout:<12} {executor:<9} {period * 1e3:>5g}ms {rtf:>7.3f} {median:>10d} {p99:>8d}  "
+              f"{per_tick}{each}", flush=True)
 
 
 def _ticks(log: str) -> int:
@@ -145,11 +157,13 @@ def profile_report(workdir: pathlib.Path, steps: int, executor: str, top: int) -
 
 
 def free_running(workdir: pathlib.Path, steps: int, executor: str) -> None:
-    log, _ = run(workdir / f"free_{executor}", "3 processes", executor, 0.001, steps,
-              lockstep=False, real_time_factor=1.0, timeout=600.0)
-    match = FINISHED.search(log)
-    print(f"\nFree-running, real_time_factor 1, 1 ms, {executor} executor, {steps} steps: "
-          f"{match[1].strip()[1:-1] if match else 'no summary line'}")
+    """Both layouts free-running at real_time_factor 1, 1 ms: the simulator's late-command count."""
+    for layout in LAYOUTS:
+        log, _ = run(workdir / f"free_{executor}_{layout.replace(' ', '_')}", layout, executor, 0.001, steps,
+                     lockstep=False, real_time_factor=1.0, timeout=600.0)
+        match = FINISHED.search(log)
+        print(f"\nFree-running, real_time_factor 1, 1 ms, {layout}, {executor} executor, {steps} steps: "
+              f"{match[1].strip()[1:-1] if match else 'no summary line'}")
 
 
 def main() -> int:
@@ -161,6 +175,7 @@ def main() -> int:
     parser.add_argument("--top", type=int, default=12, help="functions shown per profiled node")
     parser.add_argument("--free-running", action="store_true", help="free-running check at real time")
     parser.add_argument("--no-table", action="store_true", help="skip the lockstep table")
+    parser.add_argument("--repeat", type=int, default=1, help="rounds of the lockstep table (median shown)")
     args = parser.parse_args()
     if args.steps < 7:
         parser.error("--steps must be >= 7 (2 warm-up steps, then at least 5 timed)")
@@ -168,7 +183,7 @@ def main() -> int:
         workdir = pathlib.Path(tmp)
         started = time.monotonic()
         if not args.no_table:
-            lockstep_table(workdir, args.steps, args.periods, args.executors)
+            lockstep_table(workdir, args.steps, args.periods, args.executors, args.repeat)
         if args.profile:
             for executor in args.executors:
                 profile_report(workdir, args.steps, executor, args.top)

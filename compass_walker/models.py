@@ -216,6 +216,10 @@ class CompassModel:
         t1, s1, c1, s2, c2, _, _ = self._trig(q)
         return np.stack(np.broadcast_arrays(*self._com_xz(t1, s1, c1, s2, c2)), -1)
 
+    def com_jacobian_entries(self, t1: float, t2: float) -> tuple[float, float, float, float]:
+        """(J_X1, J_X2, J_Z1, J_Z2) of Jg on floats (Eqs. 4, 38): :meth:`com_jacobian` for one state."""
+        return self._jac(t1, math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2))
+
     def com_jacobian(self, q: np.ndarray) -> np.ndarray:
         """Jg(theta) with d rg = Jg dtheta (Eqs. 4, 38), shape (..., 2, 2)."""
         t1, s1, c1, s2, c2, _, _ = self._trig(q)

@@ -137,9 +137,12 @@ class HybridStepper:
 
     def energy(self, x: Sequence[float] | None = None) -> float:
         """Mechanical energy in the world frame (slope potential continuous across steps)."""
-        x = self.x if x is None else x
+        return self.world_energy(self.model.point(self.x if x is None else x).E)
+
+    def world_energy(self, E: float) -> float:
+        """The step frame's energy ``E`` (Eq. 2) in the world frame: the slope potential of the steps walked."""
         p = self.model.params
-        return self.model.point(x).E - p.M * p.g * math.sin(self.model.slope) * self.x_origin
+        return E - p.M * p.g * math.sin(self.model.slope) * self.x_origin
 
     def _fail(self, kind: FailureKind, t: float, x: Sequence[float], reason: str) -> GaitFailure:
         self.failure = GaitFailure(kind, float(t), self.step_index, reason, tuple(float(v) for v in x[:4]))

@@ -104,7 +104,7 @@ def virtual_gravity(model: CompassModel, x: np.ndarray, u: np.ndarray,
 def virtual_gravity_sample(model: CompassModel, x, u, singular_tol: float = SINGULAR_TOL) -> VirtualGravitySample:
     """:func:`virtual_gravity` for one state ``x`` (4,) and torque ``u`` (2,), on plain floats."""
     t1, t2, d1, d2 = (float(v) for v in x)
-    (j11, j12), (j21, j22) = model.com_jacobian(np.array([t1, t2])).tolist()
+    j11, j12, j21, j22 = model.com_jacobian_entries(t1, t2)
     det = j11 * j22 - j12 * j21
     singular = abs(det) <= singular_tol * (abs(j11 * j22) + abs(j12 * j21))
     v = math.hypot(j11 * d1 + j12 * d2, j21 * d1 + j22 * d2)

@@ -84,8 +84,8 @@ class SimulatorProtocol:
         self.anchor = now - (self.core.t / self.rtf if self.rtf > 0 else 0.0)
 
     # ---- publishing and integrating ------------------------------------------------------------
-    def _publish_state(self, now: float) -> list[Output]:
-        state = self.core.state()
+    def _publish_state(self, now: float, state: WalkerState | None = None) -> list[Output]:
+        state = state or self.core.state()
         self.last_publish = now
         self.awaiting_ns = stamp_ns(state.t) if self.lockstep and self.stopped is None else None
         return [state, self.core.joint_states()]
@@ -104,11 +104,11 @@ class SimulatorProtocol:
                                                      f"{self.summary()}; holding until reset")]
         elif self.steps and state.step_index >= self.steps:
             self.stopped = "finished"
-            out += self._publish_state(now)
+            out += self._publish_state(now, state)
             out.append(Notice("info", "finished", f"completed {self.steps} steps at t = {state.t:.6f} s"
                                                   f"{self.summary()}; holding until reset"))
         else:
-            out += self._publish_state(now)
+            out += self._publish_state(now, state)
         return out
 
     def _maybe_step(self, now: float) -> list[Output]:

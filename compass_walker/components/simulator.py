@@ -134,9 +134,9 @@ class SimulatorCore:
     def state(self) -> WalkerState:
         """The current state as a message (world frame)."""
         st = self.stepper
-        X, Z, vX, vZ, _ = self.model.point(st.x)
+        X, Z, vX, vZ, E = self.model.point(st.x)
         return WalkerState(self.t, st.step_index, st.stance_leg, st.x, (st.x_origin + X, Z), (vX, vZ),
-                           st.contact_x(), st.energy())
+                           st.contact_x(), st.world_energy(E))
 
     def joint_states(self) -> JointStates:
         """The physical joints now, with the torques held over the last period."""

@@ -15,6 +15,7 @@
 """compass_walker.ros.compat on the distribution the session runs on."""
 
 import os
+import time
 
 from compass_walker.ros import compat
 import pytest
@@ -88,7 +89,8 @@ def test_events_executor_delivers_between_two_nodes():
                             clock=Clock(clock_type=ClockType.STEADY_TIME))
         for node in (sender, receiver):
             executor.add_node(node)
-        for _ in range(200):
+        deadline = time.monotonic() + 60.0  # discovery on a loaded machine: no speed bound
+        while time.monotonic() < deadline:
             if publisher.get_subscription_count():
                 publisher.publish(Float64MultiArray(data=[1.0, 2.0]))
             executor.spin_once(timeout_sec=0.02)

@@ -40,8 +40,10 @@ def test_a_killed_recorder_leaves_a_recoverable_bag(start_node, ros_node, tmp_pa
     recorder = start_node('recorder', parameters={'output': str(bag), 'storage': storage})
     collector = Collector(ros_node, GAIT_METRICS.name)
     walker = start_node('walker', params_file=PRESET,
-                        parameters={'control_period': DT, 'wait_for_subscribers': 1})
-    # 1 subscriber of /walker/state: the recorder (the walker's own nodes are wired in-process)
+                        parameters={'control_period': DT, 'wait_for_subscribers': 1,
+                                    'real_time_factor': 1.0})
+    # 1 subscriber of /walker/state: the recorder (the walker's own nodes are wired in-process);
+    # at real time, as a recorder is used: unpaced the walker outruns it (docs/ros.md)
     wait_for_metrics(ros_node, collector, 2, {'walker': walker, 'recorder': recorder})
     file = bag / f'killed{SUFFIX[storage]}'
     start = time.monotonic()

@@ -56,6 +56,13 @@ def _t(msg):
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
+def _paused_at(ros_node):
+    """Pause the simulator; return the simulation time it paused at (its answer)."""
+    response = call_service(ros_node, Trigger, '/simulator/pause')
+    assert response.success, response.message
+    return float(re.search(r'paused at t = ([0-9.]+) s', response.message)[1])
+
+
 def _reset(ros_node, state=()):
     request = Reset.Request()
     request.state = [float(v) for v in state]
@@ -80,12 +87,18 @@ def test_pause_resume_reset_fall_and_singularity(start_node, ros_node, param_cli
     # runtime pacing: real_time_factor takes effect at once, both ways
     params = param_client('simulator')
     assert params.set_values(real_time_factor=0.5) == {'real_time_factor': (True, '')}
-    spin_for(ros_node, 0.2)
-    before, t_before = len(states), _t(states[-1])
+    # the pace caps simulated time at 0.5 s per wall second; how close a loaded machine comes
+    # to the cap is its speed, not the parameter's effect: assert the cap only, on the
+    # simulator's own time (its pause answers: the states may reach this test late)
+    started = time.monotonic()
+    t_before = _paused_at(ros_node)
+    assert call_service(ros_node, Trigger, '/simulator/resume').success
     spin_for(ros_node, 1.0)
-    # the pace caps simulated time at 0.5 s per wall second (+ slack); how close a loaded
-    # machine comes to the cap is its speed, not the parameter's effect: assert the cap only
-    assert 0.0 < _t(states[-1]) - t_before < 0.75, (t_before, _t(states[-1]))
+    t_after = _paused_at(ros_node)
+    elapsed = time.monotonic() - started
+    assert 0.0 < t_after - t_before <= 0.5 * elapsed + 2 * DT, (t_before, t_after, elapsed)
+    before = len(states)
+    assert call_service(ros_node, Trigger, '/simulator/resume').success
     assert params.set_values(real_time_factor=0.0) == {'real_time_factor': (True, '')}
     ros_node.spin_until(lambda: len(states) > before + 300, 10, 'full speed again')
     successful, reason = params.set_values(phi=0.02)['phi']

@@ -26,7 +26,7 @@ recorder, pointed at an existing directory, refuses to start (exit 2).
 import signal
 
 from compass_walker.bags import analyze, load
-from compass_walker.topics import GAIT_METRICS
+from compass_walker.topics import GAIT_METRICS, WALKER_STATE
 from walker_suite import as_dicts, Collector, max_relative_difference, PRESET
 from walker_suite import SAME_RUN_RTOL, wait_for_metrics
 
@@ -43,9 +43,12 @@ def test_walker_runs_and_recorders_close_cleanly_on_sigint_and_sigterm(
     existing = tmp_path / 'exists'
     existing.mkdir()
     refused = start_node('recorder', parameters={'output': str(existing)})
-    collector = Collector(ros_node, GAIT_METRICS.name)
+    # this test's /walker/state subscription makes the walker wait until it is discovered, its
+    # gait metrics subscription with it; at real time, as recorders are used (docs/ros.md)
+    collector = Collector(ros_node, GAIT_METRICS.name, WALKER_STATE.name)
     walker = start_node('walker', params_file=PRESET,
-                        parameters={'control_period': DT, 'wait_for_subscribers': 2})
+                        parameters={'control_period': DT, 'wait_for_subscribers': 3,
+                                    'real_time_factor': 1.0})
     ours = wait_for_metrics(ros_node, collector, 2, {'walker': walker, **{
         f'recorder {sig.name}': proc for sig, proc in recorders.items()}})
     for sig, proc in recorders.items():
