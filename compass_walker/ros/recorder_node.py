@@ -34,20 +34,16 @@ Needs the ``rosbags`` Python package.
 
 import functools
 import os
-import signal
 import struct
-import sys
 import time
 
 from compass_walker.topics import APPLIED_TORQUE, CLOCK, CONTROLLER_TORQUE, HEEL_STRIKE, TOPICS
 from compass_walker.topics import WALKER_STATE
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
-import rclpy.signals
 
-from . import params, spin
+from . import compat, params, spin
 from .convert import qos, StateGate, topic_class
 
 DRAIN_IDLE = 0.5  # s without a message: the queues are empty (and repairs are in)
@@ -163,24 +159,17 @@ def main(args=None):
 
     Not rclpy's signal handlers (they shut the context down at once, and the
     messages already received by DDS but not yet taken would be lost): the
-    signal only ends the spin loop.  Exit 2 if the bag cannot be created.
+    signal only ends the spin loop (spin.StopRequest).  The executor is the
+    nodes' (compat.executor_class()).  Exit 2 if the bag cannot be created.
     """
-    stop = []
-
-    def on_signal(signum, frame):
-        stop.append(signum)
-
-    options = getattr(rclpy.signals, 'SignalHandlerOptions', None)
-    rclpy.init(args=args if args is not None else sys.argv,
-               **({'signal_handler_options': options.NO} if options is not None else {}))
-    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    stop = spin.StopRequest()
+    spin.init(args, stop)
     node = None
-    executor = SingleThreadedExecutor()
+    executor = compat.executor_class()()
     try:
         node = spin.build(RecorderNode, 'recorder')
         executor.add_node(node)
-        while not stop and rclpy.ok():
-            spin.spin_once(executor, 0.1)
+        spin.spin_until_stopped(executor, stop)
         node.drain(executor, node.get_parameter('drain_timeout').value)
     except spin.RejectedConfiguration as exc:
         get_logger('compass_walker').error(str(exc))
@@ -190,6 +179,5 @@ def main(args=None):
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore()
     return 0
