@@ -24,7 +24,7 @@ from .batch import walk
 from .config import WalkerConfig
 from .distributed import run_tasks
 from .gait import FailureKind
-from .limit_cycle import find_limit_cycle
+from .limit_cycle import LimitCycle, find_limit_cycle
 
 SECTION = ("theta1", "dtheta1", "dtheta2")
 """Coordinates on the post-impact section, in the order of the section vector."""
@@ -149,15 +149,16 @@ def _chunk(config: WalkerConfig, x0: np.ndarray, steps: int, z_star: np.ndarray,
 
 
 def compute_basin(config: WalkerConfig, spec: BasinSpec, *, label: str = "", scheduler: str | None = None,
-                  jobs: int = 1, chunks: int | None = None, done: Callable[[int], None] | None = None) -> Basin:
-    """The basin of the gait of ``config`` (found from the default guesses) on the slice ``spec``.
+                  jobs: int = 1, chunks: int | None = None, done: Callable[[int], None] | None = None,
+                  cycle: LimitCycle | None = None, extra: dict[str, Any] | None = None) -> Basin:
+    """The basin of the gait ``cycle`` of ``config`` (default: found from the default guesses) on the
+    slice ``spec``; ``extra`` is kept in the result (e.g. :meth:`~compass_walker.matching.SpeedMatch.as_dict`).
 
     The grid is split into ``chunks`` tasks (default: 4 per job, at least 2000 lanes per task
     on a cluster) run by :func:`~compass_walker.distributed.run_tasks`; ``done(i)`` after each.
     Raises NoGaitFound when there is no gait.
     """
-    model, law = config.build()
-    lc = find_limit_cycle(model, law)
+    lc = cycle if cycle is not None else find_limit_cycle(*config.build())
     fp = lc.fixed_point
     z_star = fp[[0, 2, 3]]
     xs, ys = spec.axes(fp)
@@ -169,29 +170,34 @@ def compute_basin(config: WalkerConfig, spec: BasinSpec, *, label: str = "", sch
                     scheduler=scheduler, jobs=jobs, done=done)
     cls, kind, steps = (np.concatenate([o[i] for o in out]).reshape(spec.ny, spec.nx) for i in range(3))
     return Basin(label, config, spec, fp, float(np.max(np.abs(lc.floquet_multipliers))), lc.speed,
-                 xs, ys, cls, kind, steps)
+                 xs, ys, cls, kind, steps, dict(extra or {}))
 
 
 # ---- output --------------------------------------------------------------------------------
 def save_npz(path: Path, basins: Sequence[Basin]) -> None:
     """All basins in one npz: per case ``i``, ``cls_i``, ``kind_i``, ``steps_i``, ``xs_i``, ``ys_i``,
-    ``fixed_point_i`` and ``label_i``; the slice in ``x_axis``, ``y_axis``, ``classes``."""
+    ``fixed_point_i``, ``label_i``, ``phi_i`` and ``slope_i``, and each key K of the case's ``extra`` as
+    ``K_i`` (at equal speed: ``equal_speed_i``, ``parameter_i``, ``value_i``, ...); the slice in
+    ``x_axis``, ``y_axis``, ``classes``."""
     arrays: dict[str, Any] = {"x_axis": basins[0].spec.x_axis, "y_axis": basins[0].spec.y_axis,
                               "classes": np.array(CLASSES)}
     for i, b in enumerate(basins):
         arrays.update({f"cls_{i}": b.cls, f"kind_{i}": b.kind.astype("U16"), f"steps_{i}": b.steps,
                        f"xs_{i}": b.xs, f"ys_{i}": b.ys, f"fixed_point_{i}": b.fixed_point,
                        f"label_{i}": b.label, f"converged_fraction_{i}": b.converged_fraction,
-                       f"max_floquet_{i}": b.max_floquet, f"speed_{i}": b.speed})
+                       f"max_floquet_{i}": b.max_floquet, f"speed_{i}": b.speed, f"phi_{i}": b.config.phi,
+                       f"slope_{i}": b.config.slope})
+        arrays.update({f"{k}_{i}": v for k, v in b.extra.items() if f"{k}_{i}" not in arrays})
     np.savez_compressed(path, **arrays)
 
 
 CSV_COLUMNS = ("case", "label", "x_axis", "x", "y_axis", "y", "theta1", "theta2", "dtheta1", "dtheta2",
-               "class", "failure_kind", "steps")
+               "class", "failure_kind", "steps", "phi", "slope", "speed")
 
 
 def write_csv(path: Path, basins: Sequence[Basin]) -> None:
-    """One row per grid point and case: where it starts, its class, fall kind and steps walked."""
+    """One row per grid point and case: where it starts, its class, fall kind and steps walked, and the
+    case's phi, slope and gait speed (at equal speed: the solved phi or slope)."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(CSV_COLUMNS)
@@ -200,7 +206,7 @@ def write_csv(path: Path, basins: Sequence[Basin]) -> None:
             for k, (cls, kind, steps) in enumerate(zip(b.cls.ravel(), b.kind.ravel(), b.steps.ravel())):
                 jy, ix = divmod(k, b.spec.nx)
                 w.writerow([i, b.label, b.spec.x_axis, b.xs[ix], b.spec.y_axis, b.ys[jy], *x0[k],
-                            CLASSES[cls], kind, steps])
+                            CLASSES[cls], kind, steps, b.config.phi, b.config.slope, b.speed])
 
 
 _UNITS = {"theta1": "theta1+ (rad)", "dtheta1": "dtheta1+ (rad/s)", "dtheta2": "dtheta2+ (rad/s)"}
@@ -231,7 +237,9 @@ def plot(path: Path, basins: Sequence[Basin], title: str = "") -> Path:
                 mfc="white", mec="black")
         ax.set_xlabel(_UNITS[b.spec.x_axis])
         ax.set_ylabel(_UNITS[b.spec.y_axis])
-        ax.set_title(f"{b.label}\nconverged {100 * b.converged_fraction:.1f} %, max |lambda| "
+        matched = (f"\n{b.extra['parameter']} = {b.extra['value']:.5f} rad solved for v = {b.extra['equal_speed']:g} m/s"
+                   if "equal_speed" in b.extra else "")
+        ax.set_title(f"{b.label}{matched}\nconverged {100 * b.converged_fraction:.1f} %, max |lambda| "
                      f"{b.max_floquet:.2f}, v {b.speed:.3f} m/s", fontsize=9)
     present = {n for b in basins for n in np.vectorize(lambda c, k: k if k else CLASSES[c])(b.cls, b.kind).ravel()}
     fig.legend(handles=[Patch(color=_COLOURS[n], label=n.replace("_", " ")) for n in names if n in present],

@@ -9,6 +9,7 @@ from ..basin import CLASSES, SECTION, BasinSpec, compute_basin, plot, save_npz, 
 from ..config import FIELD_NAMES, WalkerConfig, config_from_mapping
 from ..distributed import check_scheduler
 from ..limit_cycle import NoGaitFound
+from ..matching import SpeedUnreachable, check_speed, free_parameter, match_speed
 from ..sweep import Progress, default_jobs
 from . import EXIT_NO_GAIT, EXIT_OK
 from .common import add_walker_options, dump_json, walker_config
@@ -21,7 +22,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    "(theta2+ = -theta1+; the third coordinate at the gait's fixed point) up "
                                    "to --steps steps and classify it: converged to the gait, fell (with the "
                                    "failure kind), other attractor or undecided. Writes OUT.png, OUT.npz and "
-                                   "OUT.csv and prints the converged fraction of each case.")
+                                   "OUT.csv and prints the converged fraction of each case. --equal-speed V "
+                                   "compares the cases at one walking speed. Exit 3 when no case has a gait, "
+                                   "or, with --equal-speed, when a case cannot walk at V.")
     add_walker_options(p)
     p.add_argument("--x-axis", choices=SECTION, default="theta1", help="varied section coordinate (default theta1)")
     p.add_argument("--y-axis", choices=SECTION, default="dtheta1", help="second one (default dtheta1)")
@@ -35,6 +38,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--case", action="append", metavar="'KEY=VALUE ...'",
                    help="one basin per --case, the options above changed by these config keys (e.g. "
                         "--case R=0 --case R=0.25): one panel each, side by side")
+    p.add_argument("--equal-speed", type=float, metavar="V",
+                   help="compare the cases at one walking speed V (m/s, > 0): each case's free gait parameter is "
+                        "solved so that its gait walks at V (brentq along the gait's branch, continued from the "
+                        "case's own value) -- phi for vpdw, ctr, uvpdw and virtual_ankle, the slope for passive "
+                        "(models flat and semicircular; the level-only models have none: exit 2). A case that "
+                        "cannot reach V is reported with its reachable speed range; the others are still "
+                        "written, and the exit status is 3")
     add_output_options(p, "local worker processes (default: all cores)")
     p.set_defaults(run=run)
 
@@ -84,16 +94,35 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
     scheduler = check_scheduler(args.scheduler)
     cases = [(c, parse_case(c, base)) for c in args.case] if args.case else [("", base)]
+    speed = None if args.equal_speed is None else check_speed(args.equal_speed, "--equal-speed")
+    if speed is not None:
+        for text, cfg in cases:
+            try:
+                free_parameter(cfg)
+            except ValueError as exc:
+                raise ValueError(f"--equal-speed, case {text or 'the options'!r}: {exc}") from None
     jobs = args.jobs or default_jobs()
     basins, missing = [], []
     progress = None if args.quiet else Progress(len(cases), "basin cases")
     for text, cfg in cases:
         label = text or f"{cfg.model}, {cfg.law}, R = {cfg.params.R:g} m"
         try:
-            b = compute_basin(cfg, spec, label=label, scheduler=scheduler, jobs=jobs)
+            match = None if speed is None else match_speed(cfg, speed)
+            if match is not None:
+                cfg = match.config
+                print(f"{label}: {match.parameter} = {match.value:.8g} rad gives speed {match.speed:.8f} m/s "
+                      f"(--equal-speed {speed:g}, {match.evaluations} gaits solved)")
+            b = compute_basin(cfg, spec, label=label, scheduler=scheduler, jobs=jobs,
+                              cycle=None if match is None else match.cycle,
+                              extra=None if match is None else match.as_dict())
+        except SpeedUnreachable as exc:
+            print(f"{label}: --equal-speed {exc.reason}")
+            missing.append({"case": label, "reason": exc.reason, "kind": exc.kind, "parameter": exc.parameter,
+                            "reachable_speed": list(exc.reachable), "parameter_span": list(exc.span)})
+            continue
         except NoGaitFound as exc:
             print(f"{label}: no gait ({exc.reason})")
-            missing.append({"case": label, "reason": exc.reason})
+            missing.append({"case": label, "reason": exc.reason, "kind": exc.kind})
             continue
         finally:
             if progress is not None:
@@ -106,16 +135,17 @@ def run(args: argparse.Namespace) -> int:
               f"undecided {counts['undecided']}; gait max |floquet| {b.max_floquet:.3f}, speed {b.speed:.3f} m/s")
     if not basins:
         return EXIT_NO_GAIT
+    status = EXIT_NO_GAIT if missing and speed is not None else EXIT_OK
     out = args.out
     out.parent.mkdir(parents=True, exist_ok=True)
     paths = [plot(out.with_suffix(".png"), basins, args.title), out.with_suffix(".npz"), out.with_suffix(".csv")]
     save_npz(paths[1], basins)
     write_csv(paths[2], basins)
     out.with_suffix(".json").write_text(dump_json({
-        "classes": list(CLASSES), "spec": spec.__dict__, "no_gait": missing,
+        "classes": list(CLASSES), "spec": spec.__dict__, "no_gait": missing, "equal_speed": speed,
         "cases": [{"label": b.label, "config": b.config.as_dict(), "converged_fraction": b.converged_fraction,
                    "counts": b.counts(), "fixed_point": b.fixed_point.tolist(), "max_floquet": b.max_floquet,
-                   "speed": b.speed} for b in basins]}) + "\n")
+                   "speed": b.speed, **({"match": b.extra} if b.extra else {})} for b in basins]}) + "\n")
     for p in paths:
         print(p)
-    return EXIT_OK
+    return status
