@@ -6,7 +6,7 @@ dtheta2+) (theta2+ = -theta1+). A slice varies two of them over a grid and holds
 gait's fixed point. Every grid point is walked by the batched integrator up to ``steps`` steps and
 classified: ``converged`` (came within ``tol``, inf-norm on the section, of the fixed point),
 ``fell`` (with its FailureKind), ``other_attractor`` (walked every step and settled, period 1 to
-4, elsewhere) or ``undecided``. Chunks of lanes run as independent tasks (this process, local
+4, elsewhere: see SETTLED_RATIO) or ``undecided``. Chunks of lanes run as independent tasks (this process, local
 processes or a Dask cluster, :mod:`compass_walker.distributed`).
 """
 from __future__ import annotations
@@ -32,6 +32,11 @@ CLASSES = ("converged", "fell", "other_attractor", "undecided")
 DEFAULT_SPAN = {"theta1": 0.12, "dtheta1": 0.6, "dtheta2": 1.5}
 """Default half-width of a slice about the fixed point (rad, rad/s)."""
 _STATE = {"theta1": 0, "dtheta1": 2, "dtheta2": 3}  # index in the state [theta1, theta2, dtheta1, dtheta2]
+SETTLED_RATIO = 1e-3
+"""A lane has settled on another attractor when its last p steps (p = 1..4) moved it less than ``tol``
+and less than this fraction of its distance from the fixed point: a lane approaching a gait of largest
+Floquet modulus lambda moves (1 - lambda^p) of that distance, so up to lambda = 0.999 a slow approach
+stays ``undecided``."""
 
 
 @dataclass(frozen=True)
@@ -127,10 +132,11 @@ def classify(res: Any, z_star: np.ndarray, tol: float) -> tuple[np.ndarray, np.n
     if rest.size:
         z = res.x_plus[:, rest][:, :, [0, 2, 3]]
         last = z[-1]
+        dist = np.max(np.abs(last - z_star), axis=1)
         settled = np.zeros(rest.size, dtype=bool)
         for p in range(1, min(4, z.shape[0] - 1) + 1):
-            settled |= np.max(np.abs(last - z[-1 - p]), axis=1) < tol
-        near = np.max(np.abs(last - z_star), axis=1) < tol
+            settled |= np.max(np.abs(last - z[-1 - p]), axis=1) < np.minimum(tol, SETTLED_RATIO * dist)
+        near = dist < tol
         cls[rest[near]] = 0
         cls[rest[settled & ~near]] = 2
     return cls, res.failure.astype(str), res.steps_walked.copy()

@@ -4,11 +4,12 @@ from __future__ import annotations
 import csv
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from compass_walker.basin import CLASSES, BasinSpec, compute_basin
+from compass_walker.basin import CLASSES, SETTLED_RATIO, BasinSpec, classify, compute_basin
 from compass_walker.cli import main
 from compass_walker.config import WalkerConfig, config_from_mapping
 from compass_walker.simulation import HybridStepper
@@ -29,7 +30,9 @@ def scalar_class(cfg: WalkerConfig, x0, z_star, steps: int, tol: float) -> tuple
         zs.append(z)
         if np.max(np.abs(z - z_star)) < tol:
             return "converged", "", k + 1
-    settled = any(np.max(np.abs(zs[-1] - zs[-1 - p])) < tol for p in range(1, min(4, len(zs) - 1) + 1))
+    dist = np.max(np.abs(zs[-1] - z_star))
+    settled = any(np.max(np.abs(zs[-1] - zs[-1 - p])) < min(tol, SETTLED_RATIO * dist)
+                  for p in range(1, min(4, len(zs) - 1) + 1))
     return ("other_attractor" if settled else "undecided"), "", steps
 
 
@@ -93,3 +96,17 @@ def test_basin_cli_bad_input_exit_2(tmp_path, capsys, argv, match):
 def test_basin_cli_no_gait_exit_3(tmp_path, capsys):
     rc = main(["basin", "--R", "0", "--grid", "3", "--out", str(tmp_path / "x"), "--quiet"])
     assert rc == 3 and "no gait" in capsys.readouterr().out
+
+
+def test_slow_approach_is_undecided_a_period_2_orbit_elsewhere_is_another_attractor():
+    # synthetic walks on the section: lane 0 approaches z* as lambda^k (lambda = 0.963, moving less than
+    # tol per step at the end), lane 1 alternates between two points 0.2 rad away from z*
+    z_star, tol, k = np.array([-0.2, 0.8, 0.7]), 1e-3, np.arange(60)
+    x_plus = np.zeros((60, 2, 4))
+    x_plus[:, 0, [0, 2, 3]] = z_star + np.outer(0.963 ** k, [0.0, 0.2, 0.0])
+    x_plus[:, 1, [0, 2, 3]] = z_star + np.outer(1 + 0.5 * (-1) ** k, [0.2, 0.0, 0.0])
+    res = SimpleNamespace(steps_walked=np.full(2, 60), stopped=np.zeros(2, bool), fell=np.zeros(2, bool),
+                          x_plus=x_plus, failure=np.array(["", ""], dtype=object))
+    assert np.max(np.abs(np.diff(x_plus[-2:, 0], axis=0))) < tol  # the old rule called lane 0 settled
+    cls, _, _ = classify(res, z_star, tol)
+    assert [CLASSES[c] for c in cls] == ["undecided", "other_attractor"]
