@@ -158,7 +158,7 @@ def time_fields(t: float) -> Fields:
 def _plain(value: Any) -> Any:
     """Plain Python value for a message field: bool, int, float, str, or a list of them."""
     kind = type(value)
-    if kind is float or kind is str:
+    if kind is float or kind is str or kind is int:
         return value
     if kind is tuple or kind is list:
         return [v if type(v) is float else _plain(v) for v in value]

@@ -221,6 +221,23 @@ def test_free_running_holds_the_latest_command_and_counts_late_ticks():
     assert proto.summary() == " (1 of 2 ticks held a late command (at most 1 tick old))"
 
 
+def test_free_running_poll_advances_at_most_batch_ticks_and_each_answer_comes_first():
+    """poll(batch=1) ticks once even when several ticks are due: the walker answers between."""
+    proto = SimulatorProtocol(CONFIG, X0, lockstep=False, real_time_factor=1.0)
+    proto.start(0.0)
+    proto.on_torque(0, (0.0, 1.0), 0.0)
+    proto.poll(0.0)  # the pace starts with the first command
+    now = 10.5 * DT  # ten ticks due
+    for k in range(1, 4):
+        out = proto.poll(now, batch=1)
+        assert [m.t for m in out if isinstance(m, WalkerState)] == [pytest.approx(k * DT)]
+        assert not _notices(out)  # the answer to the state before came in time
+        assert proto.on_torque(k * TICK, (0.0, 1.0 + k), now) == []
+    out = proto.poll(now)
+    assert len([m for m in out if isinstance(m, WalkerState)]) == 7  # the rest, up to the batch of 8
+    assert proto.summary() == " (6 of 10 ticks held a late command (at most 6 ticks old))"
+
+
 def test_free_running_starts_with_zero_torque_after_the_timeout():
     proto = SimulatorProtocol(CONFIG, X0, lockstep=False, timeout=0.1)
     proto.start(0.0)

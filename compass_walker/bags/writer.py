@@ -140,7 +140,8 @@ class BagWriter:
         they must be what ``to_fields`` returns (every field present, Python values, headers with
         their stamp). Anything else: use :meth:`write`.
         """
-        self._write(self._connection(topic), _timestamp(self.path, t_ns), self._encoders[topic](fields))
+        stamp = t_ns if type(t_ns) is int and 0 <= t_ns < 2**63 else _timestamp(self.path, t_ns)
+        self._write(self._connection(topic), stamp, self._encoders[topic](fields))
 
     def write_raw(self, topic: str, t_ns: int, cdr_bytes: bytes | bytearray | memoryview) -> None:
         """Write an already CDR-serialised message (e.g. from rclpy) as is, at ``t_ns``."""

@@ -128,8 +128,9 @@ class SimulatorProtocol:
         self._reanchor(now)
         return [Notice("info", "start", f"starting at t = {self.core.t:g} s"), *self._publish_state(now)]
 
-    def poll(self, now: float) -> list[Output]:
-        """Call periodically: pacing, free-running ticks, the lockstep timeout."""
+    def poll(self, now: float, batch: int = FREE_BATCH_TICKS) -> list[Output]:
+        """Call periodically: pacing, free-running ticks (at most ``batch`` of those due), the lockstep
+        timeout."""
         if not self.started:
             return []
         if self.lockstep:
@@ -143,7 +144,7 @@ class SimulatorProtocol:
         out = []
         if self._awaiting_first_command(now, out):
             return out
-        for _ in range(FREE_BATCH_TICKS):
+        for _ in range(batch):
             if not self.running or (self.rtf > 0 and now < self._due(self.core.t + self.core.dt)):
                 break
             out += self._advance(self._take_latest(out), now)

@@ -50,7 +50,7 @@ import time
 from compass_walker.components.loop_stats import LoopStats
 from compass_walker.components.messages import GaitFailureEvent, HeelStrike, JointStates, Notice
 from compass_walker.components.messages import WalkerState
-from compass_walker.components.protocol import SimulatorProtocol
+from compass_walker.components.protocol import FREE_BATCH_TICKS, SimulatorProtocol
 from compass_walker.components.runner import simulate_on
 from compass_walker.topics import APPLIED_TORQUE, CLOCK, config_fields, CONTROLLER_COMMANDS
 from compass_walker.topics import CONTROLLER_TORQUE, GAIT_FAILURE, HEEL_STRIKE, JOINT_STATES
@@ -176,10 +176,21 @@ class SimulatorNode(Node):
             if self._ready():
                 self._send(self.run.start(time.monotonic()))
             return
-        self._send(self.run.poll(time.monotonic()))
+        self._poll()
 
     def _on_pace(self):
-        self._send(self.run.poll(time.monotonic()))
+        self._poll()
+
+    def _poll(self):
+        """Let the protocol act on the time; local free-running, one tick at a time."""
+        if not self.local or self.run.lockstep:
+            self._send(self.run.poll(time.monotonic()))
+            return
+        for _ in range(FREE_BATCH_TICKS):  # one tick at a time: each answer before the next tick
+            items = self.run.poll(time.monotonic(), batch=1)
+            self._send(items)
+            if not any(type(item) is WalkerState for item in items):
+                return
 
     def _ready(self):
         """Return the start condition: /walker/state subscribers (lockstep: and a controller)."""
