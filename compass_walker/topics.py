@@ -18,6 +18,8 @@ back into ``t`` with :func:`seconds` (``seconds(sec * 10**9 + nanosec)``).
 from __future__ import annotations
 
 import functools
+import operator
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -179,16 +181,22 @@ def _header(t: float, frame_id: str) -> Fields:
 
 def _stamped(t: float, body: Any, frame_id: str) -> Fields:
     """``header`` (stamp ``t``, ``frame_id``) plus the fields of the dataclass ``body`` except ``t``."""
+    names, values = _body_fields(type(body))
     out: Fields = {"header": _header(t, frame_id)}
-    for name in _body_fields(type(body)):
-        out[name] = _plain(getattr(body, name))
+    for name, value in zip(names, values(body)):
+        out[name] = value if type(value) in _PLAIN_TYPES else _plain(value)
     return out
 
 
+_PLAIN_TYPES = frozenset((float, int, str))
+
+
 @functools.cache
-def _body_fields(cls: type) -> tuple[str, ...]:
-    """Names of the message fields of the dataclass ``cls``: all but the time ``t``."""
-    return tuple(f.name for f in fields(cls) if f.name != "t")
+def _body_fields(cls: type) -> tuple[tuple[str, ...], Callable[[Any], tuple]]:
+    """Names of the message fields of the dataclass ``cls`` (all but the time ``t``) and their getter."""
+    names = tuple(f.name for f in fields(cls) if f.name != "t")
+    getter = operator.attrgetter(*names)
+    return names, getter if len(names) > 1 else lambda body: (getter(body),)
 
 
 def _torque_command(t: float, u: list[float], frame_id: str) -> Fields:
