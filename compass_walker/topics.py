@@ -141,6 +141,12 @@ COMMANDS_LABEL = ",".join(JOINT_NAMES)
 Fields = dict[str, Any]
 
 
+def frame_prefix(namespace: str) -> str:
+    """The frame-name prefix of a suite in ``namespace``: '' in '/', 'w1/' in '/w1' (``w1/odom``)."""
+    ns = namespace.strip("/")
+    return f"{ns}/" if ns else ""
+
+
 def stamp_ns(t: float) -> int:
     """Simulation time (s) -> the integer nanoseconds of stamps and bag log times, round(t * 1e9)."""
     return round(t * 1e9)

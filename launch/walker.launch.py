@@ -44,6 +44,8 @@ analyzer and the recorder; not the visualizer) before the first state, unless th
 
 import os
 
+from compass_walker.topics import frame_prefix
+
 PACKAGE = 'compass_walker'
 CORE_NODES = ('simulator', 'controller', 'analyzer')
 ARGUMENTS = {
@@ -61,12 +63,6 @@ def _flag(value, name):
     if text not in ('true', 'false'):
         raise ValueError(f'launch argument {name} must be true or false (got {value!r})')
     return text == 'true'
-
-
-def frame_prefix(namespace):
-    """Return the TF frame prefix of a suite in ``namespace``: '' or 'w1/'."""
-    ns = namespace.strip('/')
-    return f'{ns}/' if ns else ''
 
 
 def suite_plan(share, params_file='', namespace='', use_sim_time='true', rviz='false',

@@ -31,7 +31,8 @@ import re
 import time
 
 from compass_walker.components.messages import Command, HeelStrike, Notice, Throttle, WalkerState
-from compass_walker.topics import NS_PER_S, ros_name, to_fields, TOPIC_TYPES, TOPICS, WALKER_STATE
+from compass_walker.topics import frame_prefix, NS_PER_S, ros_name, to_fields, TOPIC_TYPES, TOPICS
+from compass_walker.topics import WALKER_STATE
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import compat
@@ -140,10 +141,12 @@ class Outputs:
     Publishers of some suite topics; ``publish(component_msg)`` sends it where it belongs.
 
     A streamed topic without a subscriber is not published (volatile: nobody
-    could receive it).
+    could receive it).  Frame ids get the prefix of the node's namespace
+    (``w1/odom`` in ``/w1``, ``frame_prefix``), as the visualizer's TF frames.
     """
 
     def __init__(self, node, topics):
+        self.frame_prefix = frame_prefix(node.get_namespace())
         self.publishers = {
             topic.name: node.create_publisher(topic_class(topic.name), topic.ros_name,
                                               qos(topic.name))
@@ -155,7 +158,7 @@ class Outputs:
 
     def publish(self, component_msg, skip=()):
         """Publish a component message on its topics that this node publishes, but ``skip``."""
-        for topic, fields in to_fields(component_msg):
+        for topic, fields in to_fields(component_msg, self.frame_prefix):
             publisher = self.publishers.get(topic)
             if publisher is None or topic in skip or (
                     topic not in self._latched and not publisher.get_subscription_count()):

@@ -58,7 +58,8 @@ def test_two_suites_are_independent(start_node, ros_node):
         # the test's own /walker/state subscriber: the simulator waits for it (3 subscribers)
         ros_node.node.create_subscription(
             message_class('compass_walker_msgs/msg/WalkerState'), f'{ns}/walker/state',
-            lambda msg: None, STREAM_QOS)
+            functools.partial(lambda into, msg: into.append(msg.header.frame_id),
+                              got[ns].setdefault('frames', [])), STREAM_QOS)
     # /clock with the QoS of rclpy's TimeSource (what use_sim_time subscribes with)
     ros_node.node.create_subscription(message_class(CLOCK.msgtype), CLOCK.ros_name,
                                       clocks.append, TIME_SOURCE_QOS)
@@ -73,6 +74,9 @@ def test_two_suites_are_independent(start_node, ros_node):
     ros_node.spin_until(done, 180, f'{STEPS} gait metrics from each suite')
     for ns, phi in SUITES.items():
         assert not got[ns]['failures']
+        # frame ids in the suite's namespace, as its TF frames (w1/odom)
+        assert got[ns]['frames'] and set(got[ns]['frames']) == {f'{ns[1:]}/odom'}
+        assert {m.header.frame_id for m in got[ns]['metrics']} == {f'{ns[1:]}/odom'}
         ours = [metrics_of(m) for m in got[ns]['metrics']][:STEPS]
         run_config = config(DT, phi=phi)
         reference, failure = run_lockstep(run_config, STEPS)  # the same components in-process
