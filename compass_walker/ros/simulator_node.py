@@ -71,7 +71,7 @@ NOTES = dict.fromkeys(
     "recorded in /walker/config; the controller node's parameter is the one in effect")
 CONFIG_NAMES = params.CONFIG_NAMES + ('lockstep', 'real_time_factor', 'steps', 'initial_state')
 WATCHDOG_PERIOD = 0.05   # s, wall clock: start condition and lockstep timeout
-PACE_PERIOD = 0.001      # s, wall clock: pacing / free-running timer
+PACE_PERIOD = 0.00025    # s, wall clock: pacing / free-running timer
 RUN_ENDS = ('finished', 'fall', 'controller failure')
 
 
