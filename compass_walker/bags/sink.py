@@ -7,7 +7,7 @@ from ..components.messages import GaitFailureEvent
 from ..components.runner import Message, Sink, run_lockstep
 from ..config import WalkerConfig
 from ..gait import StepRecord
-from ..topics import WALKER_CONFIG, config_fields, stamp_ns, to_fields
+from ..topics import TOPICS, WALKER_CONFIG, config_fields, stamp_ns, to_fields
 from .writer import BagWriter
 
 
@@ -17,11 +17,12 @@ class BagSink:
 
     def __init__(self, writer: BagWriter) -> None:
         self.writer = writer
+        self._writers = {topic.name: writer.fields_writer(topic.name) for topic in TOPICS}
 
     def __call__(self, msg: Message) -> None:
         t_ns = stamp_ns(msg.t)
         for topic, fields in to_fields(msg):
-            self.writer.write_fields(topic, t_ns, fields)
+            self._writers[topic](t_ns, fields)
 
 
 def record_lockstep(path: str | os.PathLike[str], config: WalkerConfig, steps: int, storage: str = "mcap",

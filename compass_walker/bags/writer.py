@@ -1,9 +1,11 @@
 """``BagWriter``: the suite's topics into a new rosbag2 bag (mcap or sqlite3), without ROS."""
 from __future__ import annotations
 
+import functools
 import os
 import sqlite3
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -140,8 +142,18 @@ class BagWriter:
         they must be what ``to_fields`` returns (every field present, Python values, headers with
         their stamp). Anything else: use :meth:`write`.
         """
-        stamp = t_ns if type(t_ns) is int and 0 <= t_ns < 2**63 else _timestamp(self.path, t_ns)
-        self._write(self._connection(topic), stamp, self._encoders[topic](fields))
+        self.fields_writer(topic)(t_ns, fields)
+
+    def fields_writer(self, topic: str) -> Callable[[int, dict[str, Any]], None]:
+        """:meth:`write_fields` for one topic, bound once (the per-message path of a recording)."""
+        connection, encode, write = self._connection(topic), self._encoders[topic], self._write
+        check = functools.partial(_timestamp, self.path)
+
+        def write_fields(t_ns: int, fields: dict[str, Any]) -> None:
+            if self._bag is None:
+                self._connection(topic)  # raises: the writer is closed
+            write(connection, t_ns if type(t_ns) is int and 0 <= t_ns < 2**63 else check(t_ns), encode(fields))
+        return write_fields
 
     def write_raw(self, topic: str, t_ns: int, cdr_bytes: bytes | bytearray | memoryview) -> None:
         """Write an already CDR-serialised message (e.g. from rclpy) as is, at ``t_ns``."""
