@@ -11,8 +11,9 @@ the control laws' formulas are evaluated on arrays (:func:`array_law`), and the 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import chebyshev
@@ -20,8 +21,9 @@ from numpy.polynomial import chebyshev
 from . import dop853_tableau as _dop
 from .controllers import Controller, ControllerSingularity, Ops
 from .gait import FailureKind
-from .impact import heel_strike
+from .impact import heel_strike, impact_matrix
 from .integrator import initial_step
+from .lanes import is_stacked, signature, stack, take
 from .models import CompassModel
 from .simulation import DEFAULT_TOLERANCES, Tolerances
 
@@ -78,13 +80,19 @@ def array_law(controller: Controller, model: CompassModel) -> ArrayLaw:
     same one as the scalar ``bind``) with numpy and the model's CoM rates on arrays; a singular lane
     is marked in the mask instead of raising. A law without ``formula`` goes lane by lane through
     ``bind``."""
-    law = controller.bind(model)  # validates law against model, as the scalar path does
+    return _array_law(controller, model, controller.bind(model))  # bind validates, as the scalar path does
+
+
+def _array_law(controller: Controller, model: CompassModel, law: Callable | None) -> ArrayLaw:
+    """array_law without the validation; ``law`` is the bound law for the lane-by-lane fallback."""
     jx, xg_dot = _com_x_rates(model)
     masks: list[np.ndarray] = []
     no = np.zeros(0, dtype=bool)
     try:
         fn = controller.formula(model, Ops(np.sin, np.cos, np.clip, jx, xg_dot, lambda bad, *_: masks.append(bad)))
     except NotImplementedError:
+        law = law or controller.bind(model)
+
         def per_lane(t1, t2, d1, d2):
             u = np.zeros((2, t1.size))
             bad = np.zeros(t1.size, dtype=bool)
@@ -179,9 +187,8 @@ class ImpactTable:
 
         def H(s: np.ndarray) -> np.ndarray:
             alpha = lo + (s + 1.0) * (hi - lo) / 2.0
-            cols = [[heel_strike(model, (al, -al, *e)).x_plus[2:] for e in ((1.0, 0.0), (0.0, 1.0))]
-                    for al in np.atleast_1d(alpha)]
-            return np.array(cols).transpose(2, 1, 0).reshape(4, -1)  # rows H11, H12, H21, H22
+            Hs = np.array([impact_matrix(model, (al, -al)) for al in np.atleast_1d(alpha)])
+            return Hs.transpose(1, 2, 0).reshape(4, -1)  # rows H11, H12, H21, H22
 
         self.coef = self._fit(H, degree)
 
@@ -193,18 +200,30 @@ class ImpactTable:
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """Post-impact states (4, n) from pre-impact states x (4, n), legs exchanged."""
-        t1, t2, d1, d2 = x
-        alpha = 0.5 * (t1 - t2)
-        on = (alpha >= self.lo) & (alpha <= self.hi) & (np.abs(t1 + t2) <= 1e-9)
-        out = np.empty_like(x)
-        out[0], out[1] = t2, t1
-        s = (2.0 * alpha[on] - self.lo - self.hi) / (self.hi - self.lo)
-        H11, H12, H21, H22 = (chebyshev.chebval(s, c) for c in self.coef)
-        out[2, on] = H11 * d1[on] + H12 * d2[on]
-        out[3, on] = H21 * d1[on] + H22 * d2[on]
-        for i in np.flatnonzero(~on):
-            out[:, i] = heel_strike(self.model, x[:, i]).x_plus
-        return out
+        return _apply_tables([self], np.zeros(x.shape[1], dtype=int), x)
+
+
+def _apply_tables(tables: Sequence[ImpactTable], which: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Post-impact states (4, n) of pre-impact states x (4, n), lane i through ``tables[which[i]]``
+    (all on the same interval [lo, hi])."""
+    lo, hi = tables[0].lo, tables[0].hi
+    t1, t2, d1, d2 = x
+    alpha = 0.5 * (t1 - t2)
+    on = (alpha >= lo) & (alpha <= hi) & (np.abs(t1 + t2) <= 1e-9)
+    out = np.empty_like(x)
+    out[0], out[1] = t2, t1
+    s = (2.0 * alpha[on] - lo - hi) / (hi - lo)
+    if len(tables) == 1:
+        H11, H12, H21, H22 = (chebyshev.chebval(s, c) for c in tables[0].coef)
+    else:  # each lane its own coefficients: sum_k c_k T_k(s), T_k(s) = cos(k arccos s)
+        coef = np.stack([t.coef for t in tables])[which[on]]  # (m, 4, degree + 1)
+        T = np.cos(np.arccos(np.clip(s, -1.0, 1.0))[:, None] * np.arange(coef.shape[2]))
+        H11, H12, H21, H22 = np.einsum("mjk,mk->jm", coef, T)
+    out[2, on] = H11 * d1[on] + H12 * d2[on]
+    out[3, on] = H21 * d1[on] + H22 * d2[on]
+    for i in np.flatnonzero(~on):
+        out[:, i] = heel_strike(tables[which[i]].model, x[:, i]).x_plus
+    return out
 
 
 # ---- the walks -------------------------------------------------------------------------------
@@ -232,6 +251,17 @@ class BatchWalk:
         return self.failure != ""
 
 
+def _per_lane(name: str, value: Any, n: int, kind: type) -> list:
+    """``value`` for each of the n lanes: one object for all, or a sequence of n."""
+    if isinstance(value, kind):
+        return [value] * n
+    values = list(value) if isinstance(value, Sequence) else []
+    if len(values) != n or not all(isinstance(v, kind) for v in values):
+        raise ValueError(f"{name} must be one {kind.__name__} or a sequence of one per lane ({n}) (got "
+                         f"{type(value).__name__}{f' of {len(values)}' if values else ''})")
+    return values
+
+
 def _check_x0(x0: np.ndarray) -> np.ndarray:
     x0 = np.array(x0, dtype=float, ndmin=2)
     if x0.ndim != 2 or x0.shape[1] != 4 or not x0.shape[0]:
@@ -244,37 +274,126 @@ def _check_x0(x0: np.ndarray) -> np.ndarray:
     return x0
 
 
-def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int, *,
-         tolerances: Tolerances = DEFAULT_TOLERANCES,
+class _Lanes:
+    """The lanes' models and laws: lanes of one :func:`~compass_walker.lanes.signature` form a
+    group evaluated as one array kernel, with per-lane constants where their parameters differ."""
+
+    def __init__(self, models: Sequence[CompassModel], laws: Sequence[Controller]) -> None:
+        n = len(models)
+        self.models, self.laws = models, laws
+        keys: dict = {}
+        sigs: dict = {}
+        pair = np.empty(n, dtype=int)  # index of the lane's distinct (model, law) pair
+        pairs: dict = {}
+        self.group = np.empty(n, dtype=int)
+        for i, (m, c) in enumerate(zip(models, laws)):
+            ident = (id(m), id(c))
+            if ident not in pairs:
+                pairs[ident] = len(pairs)
+                sigs[ident] = keys.setdefault((signature(m), signature(c)), len(keys))
+            pair[i], self.group[i] = pairs[ident], sigs[ident]
+        self.pair = pair
+        firsts = {p: i for i, p in reversed(list(enumerate(pair.tolist())))}
+        self.bound = [(models[i], laws[i], laws[i].bind(models[i])) for _, i in sorted(firsts.items())]
+        self.members = [np.flatnonzero(self.group == g) for g in range(len(keys))]
+        self.local = np.empty(n, dtype=int)
+        for mem in self.members:
+            self.local[mem] = np.arange(mem.size)
+        self.templates = [(stack([models[i] for i in mem]), stack([laws[i] for i in mem])) for mem in self.members]
+        self._cache: list[dict] = [{} for _ in self.members]
+
+    def _group_f(self, g: int, idx: np.ndarray) -> Callable:
+        model, law = self.templates[g]
+        key = idx.tobytes() if is_stacked(model) or is_stacked(law) else b""
+        cache = self._cache[g]
+        if key not in cache:
+            if len(cache) > 8:
+                cache.clear()
+            if key:
+                model, law = take(model, idx), take(law, idx)
+                object.__setattr__(model, "_kernel", model._make_terms() if model.dyn_foot.radius is not None
+                                   else model._make_general_terms())
+            cache[key] = _dynamics(model, _array_law(law, model, None))
+        return cache[key]
+
+    def on(self, L: np.ndarray) -> Callable:
+        """y (4, len(L)) of lanes ``L`` -> (ddtheta (2, len(L)), singular mask)."""
+        if len(self.members) == 1:
+            return self._group_f(0, self.local[L])
+        g = self.group[L]
+        parts = [(cols, self._group_f(k, self.local[L[cols]]))
+                 for k in np.unique(g) for cols in (np.flatnonzero(g == k),)]
+
+        def f(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            acc, bad = np.empty((2, y.shape[1])), np.zeros(y.shape[1], dtype=bool)
+            for cols, fk in parts:
+                acc[:, cols], bad[cols] = fk(y[:, cols])
+            return acc, bad
+        return f
+
+
+_TABLES: dict = {}
+_REACH: dict = {}
+
+
+def _cached(cache: dict, key: Hashable, build: Callable[[], Any]) -> Any:
+    """``cache[key]``, built on a miss (at most 1024 entries kept)."""
+    if key not in cache:
+        if len(cache) >= 1024:
+            cache.pop(next(iter(cache)))
+        cache[key] = build()
+    return cache[key]
+
+
+def _impact_table(model: CompassModel) -> ImpactTable:
+    """The model's table, shared by every model of the same parameters and foot (the heel strike
+    depends on nothing else)."""
+    return _cached(_TABLES, (model.params, model.foot), lambda: ImpactTable(model))
+
+
+def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | Sequence[Controller],
+         x0: np.ndarray, steps: int, *, tolerances: Tolerances = DEFAULT_TOLERANCES,
          stop: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> BatchWalk:
     """Walk every post-impact state of ``x0`` (n, 4) up to ``steps`` steps under the law, continuously.
 
-    Lane by lane this is ``simulate(model, controller, x0[i], steps)`` (:class:`HybridStepper`
-    with the same tolerances): same steps, same failures. ``stop(step, x_plus)``, called with the
-    step index and the post-impact states (m, 4) of the lanes that just walked it, returns the
-    lanes to end early (e.g. converged ones).
+    ``model`` and ``controller`` are one for all lanes or a sequence of n, lane i walking
+    ``model[i]`` under ``controller[i]`` (lanes of one model class and law differing only in
+    their numbers, e.g. R, phi, mu or the foot's axes, are evaluated together, :class:`_Lanes`).
+    Lane by lane this is ``simulate(model[i], controller[i], x0[i], steps)``
+    (:class:`HybridStepper` with the same tolerances): same steps, same failures.
+    ``stop(step, x_plus)``, called with the step index and the post-impact states (m, 4) of the
+    lanes that just walked it, returns the lanes to end early (e.g. converged ones).
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
     x0 = _check_x0(x0)
     n, tol = x0.shape[0], tolerances
     rtol, atol = tol.rtol, tol.atol
-    f = _dynamics(model, array_law(controller, model))
-    impact = ImpactTable(model)
-    hip_guard = _hip_guard(model)
+    models = _per_lane("model", model, n, CompassModel)
+    laws = _per_lane("controller", controller, n, Controller)
+    lanes = _Lanes(models, laws)
+    tables = [_impact_table(m) for m, _, _ in lanes.bound]
+    distinct = list(dict.fromkeys(tables))
+    which = np.array([distinct.index(t) for t in tables])[lanes.pair]
+
+    def impact(x: np.ndarray, L: np.ndarray) -> np.ndarray:
+        return _apply_tables(distinct, which[L], x)
+
+    hip_guard = _hip_guard([m for m, _, _ in lanes.bound], lanes.pair)
 
     y = x0.T.copy()
-    a, bad = f(y)
-    scalar_law, scalar_acc = controller.bind(model), model.accel_fn()
-
-    def scalar_f(t1, t2, d1, d2):
-        return scalar_acc(t1, t2, d1, d2, *scalar_law(t1, t2, d1, d2))
+    all_lanes = np.arange(n)
+    a, bad = lanes.on(all_lanes)(y)
+    scalar_f = []
+    for m, _, law in lanes.bound:
+        acc = m.accel_fn()
+        scalar_f.append(lambda t1, t2, d1, d2, acc=acc, law=law: acc(t1, t2, d1, d2, *law(t1, t2, d1, d2)))
 
     h = np.empty(n)
     for i in range(n):  # the scalar path's first step (once per lane)
         if not bad[i]:
             try:
-                h[i] = initial_step(scalar_f, tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
+                h[i] = initial_step(scalar_f[lanes.pair[i]], tuple(y[:, i]), tuple(a[:, i]), rtol, atol)
             except ControllerSingularity:
                 bad[i] = True
     t = np.zeros(n)
@@ -303,7 +422,7 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
         while active.any():
             L = np.flatnonzero(active & ~parked)
             if L.size:
-                L, ev, yL, aL, hh, y_new = _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol,
+                L, ev, yL, aL, hh, y_new = _advance(lanes, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol,
                                                     hip_guard, fail)
                 E = L[ev]
                 park_y[:, E], park_a[:, E], park_h[E], park_y1[:, E] = yL[:, ev], aL[:, ev], hh[ev], y_new[:, ev]
@@ -312,12 +431,12 @@ def walk(model: CompassModel, controller: Controller, x0: np.ndarray, steps: int
             if P.size and (P.size == L.size or P.size >= 0.25 * np.count_nonzero(active)):
                 parked[P] = False
                 effort[P] = 0
-                _heel_strikes(f, impact, P, park_y[:, P], park_a[:, P], park_h[P], park_y1[:, P], t, t_step, y, a,
+                _heel_strikes(lanes, impact, P, park_y[:, P], park_a[:, P], park_h[P], park_y1[:, P], t, t_step, y, a,
                               walked, out, fail, steps, stop, active)
     return out
 
 
-def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_guard, fail):
+def _advance(lanes, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_guard, fail):
     """One attempted step of lanes ``L`` (HybridStepper.advance's loop body); returns the lanes that
     attempted it, the event mask and the step's start and end states, so that the heel strikes can
     be located later in bulk."""
@@ -329,7 +448,7 @@ def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_gu
     yL, aL, hh = y[:, L], a[:, L], h[L]
     if not L.size:
         return L, np.zeros(0, dtype=bool), yL, aL, hh, yL
-    y_new, a_new, err, sing = _dop853(f, yL, aL, hh, rtol, atol)
+    y_new, a_new, err, sing = _dop853(lanes.on(L), yL, aL, hh, rtol, atol)
     if sing.any():
         fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing])
     finite = np.all(np.isfinite(y_new), axis=0)
@@ -353,7 +472,7 @@ def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_gu
         fail(L[back], FailureKind.FELL_BACKWARD, t[L[back]] + s * hh[back],
              yL[:, back] + s * (y_new[:, back] - yL[:, back]))
     live &= ~back
-    hip = hip_guard(y_new[0], live)
+    hip = hip_guard(y_new[0], live, L)
     if hip.any():
         fail(L[hip], FailureKind.HIP_ON_GROUND, t[L[hip]] + hh[hip], y_new[:, hip])
     live &= ~hip
@@ -370,28 +489,34 @@ def _advance(f, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hip_gu
     return L, ev, yL, aL, hh, y_new
 
 
-def _hip_guard(model: CompassModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    """(theta1, mask) -> lanes of the mask whose hip is on or below the ground (``model.hip_height``).
-
-    ``hip_height`` is a float function; it is evaluated only where |theta1| is beyond the smallest
-    stance angle at which it reaches zero on a 1e-3 rad grid, less 0.05 rad.
-    """
+def _hip_reach(model: CompassModel) -> float:
+    """The smallest |theta1| at which ``model.hip_height`` reaches zero on a 1e-3 rad grid, less 0.05 rad."""
     grid = np.linspace(0.0, math.pi / 2, 1572)
     down = [th for th in grid if min(model.hip_height(th), model.hip_height(-th)) <= 0.0]
-    reach = (down[0] if down else math.pi / 2) - 0.05
-    height = np.vectorize(model.hip_height, otypes=[float])
+    return (down[0] if down else math.pi / 2) - 0.05
 
-    def guard(t1: np.ndarray, mask: np.ndarray) -> np.ndarray:
+
+def _hip_guard(models: Sequence[CompassModel], pair: np.ndarray) -> Callable:
+    """(theta1, mask, lanes) -> lanes of the mask whose hip is on or below the ground
+    (``model.hip_height`` of lane i's model ``models[pair[i]]``).
+
+    ``hip_height`` is a float function; it is evaluated only where |theta1| is beyond the model's
+    :func:`_hip_reach`.
+    """
+    reach = np.array([_cached(_REACH, (type(m), m.params, m.dyn_foot), lambda m=m: _hip_reach(m))
+                      for m in models])[pair]
+
+    def guard(t1: np.ndarray, mask: np.ndarray, L: np.ndarray) -> np.ndarray:
         out = np.zeros(mask.shape, dtype=bool)
-        near = np.flatnonzero(mask & (np.abs(t1) >= reach))
-        if near.size:
-            out[near] = height(t1[near]) <= 0.0
+        near = np.flatnonzero(mask & (np.abs(t1) >= reach[L]))
+        for i in near:
+            out[i] = models[pair[L[i]]].hip_height(float(t1[i])) <= 0.0
         return out
     return guard
 
 
-def _locate(f: Callable, y: np.ndarray, a: np.ndarray, h: np.ndarray, y1: np.ndarray):
-    """HybridStepper._locate on lanes: (tau, state at theta1 + theta2 = 0, singular mask)."""
+def _locate(lanes: _Lanes, L: np.ndarray, y: np.ndarray, a: np.ndarray, h: np.ndarray, y1: np.ndarray):
+    """HybridStepper._locate on lanes ``L``: (tau, state at theta1 + theta2 = 0, singular mask)."""
     e0, e1 = y[0] + y[1], y1[0] + y1[1]
     g0, g1 = (y[2] + y[3]) * h, (y1[2] + y1[3]) * h
     s = -e0 / (e1 - e0)
@@ -410,7 +535,7 @@ def _locate(f: Callable, y: np.ndarray, a: np.ndarray, h: np.ndarray, y1: np.nda
         i = np.flatnonzero(on)
         if not i.size:
             break
-        y_tau, a_tau, _, b = _dop853(f, y[:, i], a[:, i], tau[i], 1.0, 1.0)
+        y_tau, a_tau, _, b = _dop853(lanes.on(L[i]), y[:, i], a[:, i], tau[i], 1.0, 1.0)
         if b.any():
             bad[i[b]] = True
             on[i[b]] = False
@@ -434,9 +559,9 @@ def _locate(f: Callable, y: np.ndarray, a: np.ndarray, h: np.ndarray, y1: np.nda
     return tau_out, y_out, bad
 
 
-def _heel_strikes(f, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out, fail, steps, stop, active) -> None:
+def _heel_strikes(lane_set, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out, fail, steps, stop, active) -> None:
     """Locate, apply and book the heel strikes of ``lanes`` (HybridStepper.advance's event branch)."""
-    tau, x_minus, bad = _locate(f, y, a, h, y1)
+    tau, x_minus, bad = _locate(lane_set, lanes, y, a, h, y1)
     if bad.any():
         fail(lanes[bad], FailureKind.SINGULARITY, t[lanes[bad]], y[:, bad])
     ok = ~bad
@@ -444,7 +569,7 @@ def _heel_strikes(f, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out,
     if not lanes.size:
         return
     t[lanes] += tau
-    x_plus = impact(x_minus)
+    x_plus = impact(x_minus, lanes)
     k = walked[lanes]
     out.x_plus[k, lanes] = x_plus.T
     out.period[k, lanes] = t[lanes] - t_step[lanes]
@@ -463,7 +588,7 @@ def _heel_strikes(f, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out,
     lanes, x_plus = lanes[go], x_plus[:, go]
     if not lanes.size:
         return
-    acc, b = f(x_plus)
+    acc, b = lane_set.on(lanes)(x_plus)
     Y[:, lanes], Acc[:, lanes] = x_plus, acc
     if b.any():
         fail(lanes[b], FailureKind.SINGULARITY, t[lanes[b]], x_plus[:, b])

@@ -34,6 +34,12 @@ class ControllerSingularity(ArithmeticError):
         self.law, self.what, self.state = law, what, state
 
 
+def _tan(phi: Any) -> Any:
+    """tan of a law's phi: math on a float (the bound law's constants stay floats), numpy on the
+    per-lane phis of a batch (batch.py)."""
+    return np.tan(phi) if isinstance(phi, np.ndarray) else math.tan(phi)
+
+
 def _clip(u: float, lo: float, hi: float) -> float:
     return max(lo, min(hi, u))
 
@@ -124,7 +130,7 @@ class UniformVirtualGravity(Controller):
         _check_phi(self.phi)
 
     def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
-        k = model.params.M * model.params.g * math.tan(self.phi)
+        k = model.params.M * model.params.g * _tan(self.phi)
         jx = ops.jx
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
@@ -150,7 +156,7 @@ class ConstantTorqueRatio(Controller):
             raise ValueError(f"mu must be a finite torque ratio in [0, 100] (got {self.mu!r})")
 
     def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
-        k = model.params.M * model.params.g * math.tan(self.phi)
+        k = model.params.M * model.params.g * _tan(self.phi)
         mu, xg_dot, tol, singular = self.mu, ops.xg_dot, self.singular_tol, ops.singular
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:
@@ -174,7 +180,7 @@ class UnderactuatedVPDW(Controller):
         _check_phi(self.phi)
 
     def formula(self, model: CompassModel, ops: Ops) -> TorqueFn:
-        k = model.params.M * model.params.g * math.tan(self.phi)
+        k = model.params.M * model.params.g * _tan(self.phi)
         xg_dot, tol, singular = ops.xg_dot, self.singular_tol, ops.singular
 
         def fn(t1: float, t2: float, d1: float, d2: float) -> tuple[float, float]:

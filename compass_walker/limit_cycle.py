@@ -130,22 +130,24 @@ class PoincareMap:
         return J
 
 
-def _settle(P: PoincareMap, z: np.ndarray, steps: int) -> np.ndarray:
-    """Walk up to ``steps`` steps from ``z``, stopping early once the step-to-step change is small."""
-    for _ in range(steps):
-        z_next = P(z)
-        done = np.max(np.abs(z_next - z)) < 1e-4
-        z = z_next
-        if done:
-            break
-    return z
-
-
 _MAX_THETA1 = 1.5  # rad: |theta1+| beyond this has the legs nearly horizontal
 
 
 def _out_of_range(z: np.ndarray) -> str:
     return f"Newton left the physical range: |theta1+| = {abs(z[0]):.3f} >= {_MAX_THETA1} rad (legs nearly horizontal)"
+
+
+def _settle(P: PoincareMap, z: np.ndarray, steps: int) -> np.ndarray:
+    """Walk up to ``steps`` steps from ``z``, stopping early once the step-to-step change is small."""
+    for _ in range(steps):
+        z_next = P(z)
+        if abs(z_next[0]) >= math.pi / 2:  # the walker did a split: no next step to walk
+            raise NoGaitFound(f"settling left the physical range: |theta1+| = {abs(z_next[0]):.3f} >= pi/2 rad")
+        done = np.max(np.abs(z_next - z)) < 1e-4
+        z = z_next
+        if done:
+            break
+    return z
 
 
 def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, float, int]:

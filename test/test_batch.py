@@ -154,3 +154,78 @@ def test_bad_input_is_named(x0, steps, match):
     model = _semi()
     with pytest.raises(ValueError, match=match):
         walk(model, cw.make_controller("uvpdw", model), x0, steps)
+
+
+def _compare_mixed(models, laws, x0, steps):
+    """walk with lane i's own model and law against simulate of each lane."""
+    res = walk(models, laws, x0, steps)
+    kinds = set()
+    for i, (model, law, x) in enumerate(zip(models, laws, x0)):
+        ref = cw.simulate(model, law, x, steps, record=False)
+        kind = ref.failure.kind.value if ref.failure else ""
+        kinds.add(kind)
+        assert res.failure[i] == kind, f"lane {i}: {res.failure[i]!r} vs scalar {ref.failure}"
+        assert res.steps_walked[i] == len(ref.steps)
+        if ref.steps:
+            np.testing.assert_allclose(res.x_plus[:len(ref.steps), i], [s.x_plus for s in ref.steps], rtol=0,
+                                       atol=1e-9)
+            np.testing.assert_allclose(res.period[:len(ref.steps), i], [s.period for s in ref.steps], rtol=0,
+                                       atol=1e-9)
+    return kinds
+
+
+def test_lanes_with_their_own_radius_and_phi_equal_the_scalar_path():
+    """A stability map's column: R and phi differ per lane, each lane walks its own gait's neighbourhood."""
+    models, laws, starts = [], [], []
+    for R, phi in ((0.4, 0.01), (0.5, 0.02), (0.7, 0.005), (0.6, 0.01), (0.8, 0.015)):
+        model = _semi(R)
+        law = cw.make_controller("uvpdw", model, phi=phi)
+        x = _around_gait(model, law, 3, int(10 * R), (-0.08, 0.05), 0.3, 0.3)
+        models += [model] * 3
+        laws += [law] * 3
+        starts.append(x)
+    x0 = np.concatenate(starts)
+    assert "" in _compare_mixed(models, laws, x0, 4)
+    # the same lanes in another order: nothing depends on the neighbours
+    order = np.random.default_rng(2).permutation(len(models))
+    again = walk([models[i] for i in order], [laws[i] for i in order], x0[order], 4)
+    np.testing.assert_allclose(again.x_plus, walk(models, laws, x0, 4).x_plus[:, order], rtol=0, atol=1e-13)
+
+
+def test_lanes_of_several_model_classes_feet_laws_and_slopes():
+    """Groups of lanes: ellipse feet of differing axes, circles among them, CTR with per-lane mu,
+    passive walkers on differing slopes; every lane is its own scalar walk."""
+    models, laws, x0 = [], [], []
+    rng = np.random.default_rng(4)
+
+    def add(model, law, n, d=0.03):
+        fp = cw.find_limit_cycle(model, law).fixed_point
+        x = np.tile(fp, (n, 1))
+        x[:, 0] += rng.uniform(-d, d, n)
+        x[:, 1] = -x[:, 0]
+        x[:, 2] += rng.uniform(-5 * d, 5 * d, n)
+        models.extend([model] * n)
+        laws.extend([law] * n)
+        x0.append(x)
+
+    for foot in ("ellipse:0.3,0.5", "ellipse:0.45,0.35", "circle:0.4"):
+        model = cw.make_model("semicircular", cw.WalkerParams(), foot=parse_foot(foot))
+        add(model, cw.make_controller("uvpdw", model, phi=0.01), 2)
+    for mu, phi in ((8.0, 0.02), (4.0, 0.03)):
+        model = cw.make_model("flat", cw.WalkerParams(a=0.45, b=0.55))
+        add(model, cw.make_controller("ctr", model, phi=phi, mu=mu), 2)
+    for slope in (0.0525, 0.06):
+        model = cw.make_model("flat", cw.WalkerParams(), slope=slope)
+        add(model, cw.make_controller("passive"), 2, 0.01)
+    lin = cw.make_model("linearized", cw.WalkerParams(R=0.5))
+    add(lin, cw.make_controller("uvpdw", lin, phi=0.02), 2, 0.01)
+    assert "" in _compare_mixed(models, laws, np.concatenate(x0), 3)
+
+
+def test_per_lane_models_must_match_the_lanes():
+    model = _semi()
+    law = cw.make_controller("uvpdw", model)
+    with pytest.raises(ValueError, match="model must be one CompassModel or a sequence of one per lane"):
+        walk([model], law, np.zeros((2, 4)) + [-0.2, 0.2, 1.0, 0.5], 1)
+    with pytest.raises(ValueError, match="controller must be one Controller"):
+        walk(model, [law, "uvpdw"], np.zeros((2, 4)) + [-0.2, 0.2, 1.0, 0.5], 1)
