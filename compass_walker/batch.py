@@ -234,7 +234,8 @@ class BatchWalk:
     ``x_plus[k, i]`` is lane i's post-impact state after its step k and ``period[k, i]`` that
     step's duration (NaN where the lane did not walk step k). ``failure[i]`` is the FailureKind
     value of its fall ('' if none) at ``failure_time[i]`` in step ``failure_step[i]``, in state
-    ``failure_state[i]``; ``stopped[i]`` marks a lane ended early by ``stop``.
+    ``failure_state[i]``; ``stopped[i]`` marks a lane ended early by ``stop``, ``abandoned[i]`` one
+    left unfinished by ``tail`` (the steps it completed are booked, the one under way is not).
     """
 
     x_plus: np.ndarray
@@ -245,6 +246,7 @@ class BatchWalk:
     failure_step: np.ndarray
     failure_state: np.ndarray
     stopped: np.ndarray
+    abandoned: np.ndarray
 
     @property
     def fell(self) -> np.ndarray:
@@ -353,7 +355,8 @@ def _impact_table(model: CompassModel) -> ImpactTable:
 
 def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | Sequence[Controller],
          x0: np.ndarray, steps: int, *, tolerances: Tolerances = DEFAULT_TOLERANCES,
-         stop: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> BatchWalk:
+         stop: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None, tail: int = 0,
+         patience: int = 50) -> BatchWalk:
     """Walk every post-impact state of ``x0`` (n, 4) up to ``steps`` steps under the law, continuously.
 
     ``model`` and ``controller`` are one for all lanes or a sequence of n, lane i walking
@@ -362,7 +365,10 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     Lane by lane this is ``simulate(model[i], controller[i], x0[i], steps)``
     (:class:`HybridStepper` with the same tolerances): same steps, same failures.
     ``stop(step, x_plus)``, called with the step index and the post-impact states (m, 4) of the
-    lanes that just walked it, returns the lanes to end early (e.g. converged ones).
+    lanes that just walked it, returns the lanes to end early (e.g. converged ones). Once fewer
+    than ``tail`` lanes are left, they get ``patience`` more integrator steps and are then
+    abandoned: a batched step costs about the same for few lanes as for many, so a few slow lanes
+    (a long stance, a shrinking step size) are better walked by the scalar path.
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be an integer >= 1 (got {steps!r})")
@@ -404,7 +410,7 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     out = BatchWalk(x_plus=np.full((steps, n, 4), np.nan), period=np.full((steps, n), np.nan),
                     steps_walked=walked, failure=np.full(n, "", dtype=object), failure_time=np.full(n, np.nan),
                     failure_step=np.full(n, -1), failure_state=np.full((n, 4), np.nan),
-                    stopped=np.zeros(n, dtype=bool))
+                    stopped=np.zeros(n, dtype=bool), abandoned=np.zeros(n, dtype=bool))
     active = np.ones(n, dtype=bool)
 
     def fail(lanes: np.ndarray, kind: FailureKind, when: np.ndarray, state: np.ndarray) -> None:
@@ -419,7 +425,13 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     parked = np.zeros(n, dtype=bool)  # lanes whose step crossed theta1 + theta2 = 0, located in bulk
     park_y, park_a, park_h, park_y1 = np.empty((4, n)), np.empty((2, n)), np.empty(n), np.empty((4, n))
     with np.errstate(all="ignore"):
+        left = patience
         while active.any():
+            if np.count_nonzero(active) < tail:
+                left -= 1
+                if left < 0:
+                    out.abandoned[active] = True
+                    break
             L = np.flatnonzero(active & ~parked)
             if L.size:
                 L, ev, yL, aL, hh, y_new = _advance(lanes, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol,

@@ -18,6 +18,10 @@ from .simulation import DEFAULT_TOLERANCES, HybridStepper, Tolerances
 DEFAULT_GUESSES = ((-0.25, 0.25, 1.1, 0.4), (-0.2, 0.2, 1.0, 0.0), (-0.3, 0.3, 1.3, 1.0))
 """Post-impact states tried in turn; forward simulation from them reaches the paper's (stable) gaits."""
 
+TOL = 1e-11
+"""Newton's default relative tolerance on |P(z) - z|."""
+MAX_ITER = 40
+"""Newton's default iteration limit."""
 MIN_STEP_LENGTH = 0.01
 """A gait's step length is at least this fraction of the leg length l (else: standing, creeping)."""
 MIN_PERIOD = 0.01
@@ -97,6 +101,24 @@ def _to_section(x: Sequence[float]) -> np.ndarray:
     return np.array([x[0], x[2], x[3]], dtype=float)
 
 
+def fd_steps(z: np.ndarray, rel: float) -> list[np.ndarray]:
+    """The finite-difference steps of the Jacobian's columns at ``z``: rel max(1, |z_i|) along axis i."""
+    steps = []
+    for i in range(3):
+        dz = np.zeros(3)
+        dz[i] = rel * max(1.0, abs(z[i]))
+        steps.append(dz)
+    return steps
+
+
+def fd_jacobian(f0: np.ndarray, columns: Sequence[np.ndarray], z: np.ndarray, rel: float) -> np.ndarray:
+    """The forward-difference Jacobian from P(z) = ``f0`` and P(z + dz_i) = ``columns[i]``."""
+    J = np.empty((3, 3))
+    for i, (fi, dz) in enumerate(zip(columns, fd_steps(z, rel))):
+        J[:, i] = (fi - f0) / dz[i]
+    return J
+
+
 class PoincareMap:
     """One step of a model under a law, from post-impact to post-impact."""
 
@@ -120,13 +142,8 @@ class PoincareMap:
         """Finite-difference Jacobian of the map on the section."""
         J = np.empty((3, 3))
         f0 = None if central else self(z)
-        for i in range(3):
-            dz = np.zeros(3)
-            dz[i] = rel * max(1.0, abs(z[i]))
-            if central:
-                J[:, i] = (self(z + dz) - self(z - dz)) / (2 * dz[i])
-            else:
-                J[:, i] = (self(z + dz) - f0) / dz[i]
+        for i, dz in enumerate(fd_steps(z, rel)):
+            J[:, i] = (self(z + dz) - self(z - dz)) / (2 * dz[i]) if central else (self(z + dz) - f0) / dz[i]
         return J
 
 
@@ -137,12 +154,16 @@ def _out_of_range(z: np.ndarray) -> str:
     return f"Newton left the physical range: |theta1+| = {abs(z[0]):.3f} >= {_MAX_THETA1} rad (legs nearly horizontal)"
 
 
+def settle_out_of_range(z: np.ndarray) -> NoGaitFound:
+    return NoGaitFound(f"settling left the physical range: |theta1+| = {abs(z[0]):.3f} >= pi/2 rad")
+
+
 def _settle(P: PoincareMap, z: np.ndarray, steps: int) -> np.ndarray:
     """Walk up to ``steps`` steps from ``z``, stopping early once the step-to-step change is small."""
     for _ in range(steps):
         z_next = P(z)
         if abs(z_next[0]) >= math.pi / 2:  # the walker did a split: no next step to walk
-            raise NoGaitFound(f"settling left the physical range: |theta1+| = {abs(z_next[0]):.3f} >= pi/2 rad")
+            raise settle_out_of_range(z_next)
         done = np.max(np.abs(z_next - z)) < 1e-4
         z = z_next
         if done:
@@ -150,30 +171,59 @@ def _settle(P: PoincareMap, z: np.ndarray, steps: int) -> np.ndarray:
     return z
 
 
+FD_REL = 1e-7
+"""Relative finite-difference step of Newton's and the Floquet multipliers' Jacobians."""
+
+
+def newton_converged(F: np.ndarray, z: np.ndarray, tol: float) -> tuple[bool, float]:
+    """(converged, residual): |P(z) - z| <= tol |z| (inf norms; relative: near standing, |P(z) - z| ~ |z|^3)."""
+    res = float(np.max(np.abs(F)))
+    return res <= tol * float(np.max(np.abs(z))), res
+
+
+def newton_step(J: np.ndarray, F: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The next iterate and the (damped) step from z; raises NoGaitFound where Newton breaks down."""
+    try:
+        dz = np.linalg.solve(J, -F)
+    except np.linalg.LinAlgError as exc:
+        raise NoGaitFound(f"Newton step singular at {_to_state(z)}", kind="singular_jacobian") from exc
+    dz *= min(1.0, 0.1 / max(float(np.max(np.abs(dz))), 1e-300))  # damp big steps
+    z = z + dz
+    if not np.all(np.isfinite(z)):
+        raise NoGaitFound("Newton iteration diverged")
+    if abs(z[0]) >= _MAX_THETA1:
+        raise NoGaitFound(_out_of_range(z))
+    return z, dz
+
+
+def broyden(J: np.ndarray, dF: np.ndarray, dz: np.ndarray) -> np.ndarray:
+    """Broyden's good update of J after step dz changed F by dF."""
+    return J + np.outer(dF - J @ dz, dz) / float(dz @ dz)
+
+
+NEWTON_REFRESH = 8
+"""Newton's Jacobian is recomputed by finite differences every this many iterations."""
+
+
+def not_converged(max_iter: int, res: float) -> NoGaitFound:
+    return NoGaitFound(f"Newton did not converge in {max_iter} iterations (residual {res:.3g})")
+
+
 def _newton(P: PoincareMap, z: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, float, int]:
     """Quasi-Newton (Broyden-updated finite-difference Jacobian) on F(z) = P(z) - z."""
-    J = P.jacobian(z, rel=1e-7, central=False) - np.eye(3)
+    J = P.jacobian(z, rel=FD_REL, central=False) - np.eye(3)
     F = P(z) - z
     for it in range(1, max_iter + 1):
-        res = float(np.max(np.abs(F)))
-        if res <= tol * float(np.max(np.abs(z))):  # relative: near standing, |P(z) - z| ~ |z|^3
+        done, res = newton_converged(F, z, tol)
+        if done:
             return z, res, it
-        try:
-            dz = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError as exc:
-            raise NoGaitFound(f"Newton step singular at {_to_state(z)}", kind="singular_jacobian") from exc
-        dz *= min(1.0, 0.1 / max(float(np.max(np.abs(dz))), 1e-300))  # damp big steps
-        z = z + dz
-        if not np.all(np.isfinite(z)):
-            raise NoGaitFound("Newton iteration diverged")
-        if abs(z[0]) >= _MAX_THETA1:
-            raise NoGaitFound(_out_of_range(z))
+        z, dz = newton_step(J, F, z)
         F_new = P(z) - z
-        J += np.outer(F_new - F - J @ dz, dz) / float(dz @ dz)  # Broyden's good update
+        J = broyden(J, F_new - F, dz)
         F = F_new
-        if it % 8 == 0:  # refresh a stale Jacobian
-            J = P.jacobian(z, rel=1e-7, central=False) - np.eye(3)
-    raise NoGaitFound(f"Newton did not converge in {max_iter} iterations (residual {res:.3g})")
+        if it % NEWTON_REFRESH == 0:  # refresh a stale Jacobian
+            J = P.jacobian(z, rel=FD_REL, central=False) - np.eye(3)
+    raise not_converged(max_iter, res)
 
 
 def _real_step(model: CompassModel, step: StepRecord) -> str:
@@ -209,13 +259,19 @@ def _solve(model: CompassModel, controller: Controller, guesses: Sequence[Sequen
         except NoGaitFound as exc:
             errors.append(exc)
             continue
-        mult = np.linalg.eigvals(P.jacobian(z, rel=1e-7, central=False))
+        mult = np.linalg.eigvals(P.jacobian(z, rel=FD_REL, central=False))
         return LimitCycle(np.array(_to_state(z)), step, mult, res, it)
     raise NoGaitFound("; ".join(e.reason for e in errors), errors[0].failure, errors[0].kind)
 
 
-def continue_gait(path: Path, x0: Sequence[float], *, ds: float = 0.25, min_ds: float = 1.0 / 256, tol: float = 1e-11,
-                  max_iter: int = 40, tolerances: Tolerances = DEFAULT_TOLERANCES,
+def path_broke(s: float, where: str, points: int, exc: NoGaitFound) -> NoGaitFound:
+    """The error of a continuation path broken at ``s`` (described by ``where``) by ``exc``."""
+    return NoGaitFound(f"the path broke at s = {s:.6g} ({where}) after {points} solved points: {exc.reason}",
+                       exc.failure, exc.kind, {"s": s, "at": where, "kind": exc.kind})
+
+
+def continue_gait(path: Path, x0: Sequence[float], *, ds: float = 0.25, min_ds: float = 1.0 / 256, tol: float = TOL,
+                  max_iter: int = MAX_ITER, tolerances: Tolerances = DEFAULT_TOLERANCES,
                   describe: Callable[[float], str] | None = None) -> tuple[LimitCycle, int]:
     """Natural-parameter continuation of the gait with fixed point ``x0`` at s = 0 of ``path`` to s = 1.
 
@@ -238,9 +294,7 @@ def continue_gait(path: Path, x0: Sequence[float], *, ds: float = 0.25, min_ds: 
             if ds >= min_ds:
                 continue
             where = describe(s_try) if describe is not None else f"s = {s_try:.6g}"
-            raise NoGaitFound(f"the path broke at s = {s_try:.6g} ({where}) after {points} solved points: "
-                              f"{exc.reason}", exc.failure, exc.kind,
-                              {"s": s_try, "at": where, "kind": exc.kind}) from None
+            raise path_broke(s_try, where, points, exc) from None
         points += 1
         z_prev, ds_prev, s, z = z, s_try - s, s_try, _to_section(lc.fixed_point)
         if s >= 1.0:
@@ -274,7 +328,7 @@ def _describe(path: Path) -> Callable[[float], str]:
 
 
 def find_limit_cycle(model: CompassModel, controller: Controller, x0: Sequence[float] | None = None, *,
-                     settle_steps: int = 8, tol: float = 1e-11, max_iter: int = 40,
+                     settle_steps: int = 8, tol: float = TOL, max_iter: int = MAX_ITER,
                      tolerances: Tolerances = DEFAULT_TOLERANCES, continuation: bool = True) -> LimitCycle:
     """Fixed point of the Poincare map on the post-impact section (theta2 = -theta1).
 

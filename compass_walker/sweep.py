@@ -15,6 +15,7 @@ ellipse:RX,RZ; the other axis from the base ``foot``, or both R for a circle).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import itertools
 import math
 import multiprocessing
 import os
@@ -27,9 +28,10 @@ from typing import Any, TextIO
 import numpy as np
 
 from . import schema
+from .batch_newton import Problem, solve
 from .controllers import Controller, make_controller
 from .feet import CircleFoot, EllipseFoot, Foot, parse_foot
-from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle
+from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle, path_broke
 from .models import CompassModel, make_model
 from .params import WalkerParams
 from .pools import process_pool
@@ -254,6 +256,69 @@ def run_series(spec: Sweep, series_value: float, tick: Callable[[], None] | None
     return rows
 
 
+def _continuation(spec: Sweep, series_value: float, value: float, x0: np.ndarray) -> Problem:
+    """:func:`_continue`'s one Newton solve as a batched problem (no settling, from ``x0``)."""
+    return Problem(*spec.build(series_value, value), (tuple(x0),), 0)
+
+
+def _broke(spec: Sweep, value: float, exc: NoGaitFound) -> NoGaitFound:
+    """:func:`_continue`'s error for a failed solve at ``value``."""
+    return path_broke(1.0, f"{spec.param} = {value:g}", 0, exc)
+
+
+def run_rows(spec: Sweep, series_values: Sequence[float], tick: Callable[[], None] | None = None,
+             ) -> list[list[SweepRow]]:
+    """:func:`run_series` of every series at once, value by value (the batched engine): each value's
+    continuation and fresh searches of all series are solved together (batch_newton.solve, the
+    scalar Newton's iterations on batched maps), then the gait regions are extended backwards the
+    same way. Rows equal run_series's to the integrator tolerance."""
+    values, K = spec.values, len(series_values)
+    rows: list[list[SweepRow | None]] = [[None] * len(values) for _ in range(K)]
+    fixed: list[list[np.ndarray | None]] = [[None] * len(values) for _ in range(K)]
+    for i, v in enumerate(values):
+        cont = [r for r in range(K) if i and fixed[r][i - 1] is not None]
+        todo = [r for r in range(K) if r not in cont]
+        reasons: dict[int, list[str]] = {r: [] for r in range(K)}
+        kinds: dict[int, list[str]] = {r: [] for r in range(K)}
+        problems = [_continuation(spec, series_values[r], v, fixed[r][i - 1]) for r in cont]
+        problems += [Problem(*spec.build(series_values[r], v)) for r in todo]
+        answers = solve(problems)
+        for r, lc in zip(cont, answers[:len(cont)]):
+            if isinstance(lc, NoGaitFound):
+                exc = _broke(spec, v, lc)
+                reasons[r].append(f"continuation from {spec.param} = {values[i - 1]:g}: {exc.reason}")
+                kinds[r].append(_failure_kind(exc))
+                todo.append(r)
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], v, lc), lc.fixed_point
+        fresh = dict(zip(todo[:len(answers) - len(cont)], answers[len(cont):]))
+        late = [r for r in todo if r not in fresh]
+        fresh.update(zip(late, solve([Problem(*spec.build(series_values[r], v)) for r in late])))
+        for r in sorted(fresh):
+            lc = fresh[r]
+            if isinstance(lc, NoGaitFound):
+                reasons[r].append(f"fresh search: {lc.reason}")
+                kinds[r].append(_failure_kind(lc))
+                rows[r][i] = _row(spec, series_values[r], v, None, "; ".join(reasons[r]), kinds[r][0])
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], v, lc), lc.fixed_point
+        for _ in range(K):
+            if tick is not None:
+                tick()
+    for i in range(len(values) - 2, -1, -1):  # extend each gait region backwards by continuation
+        back = [r for r in range(K) if fixed[r][i] is None and fixed[r][i + 1] is not None]
+        answers = solve([_continuation(spec, series_values[r], values[i], fixed[r][i + 1]) for r in back])
+        for r, lc in zip(back, answers):
+            row = rows[r][i]
+            if isinstance(lc, NoGaitFound):
+                exc = _broke(spec, values[i], lc)
+                rows[r][i] = replace(row, failure_kind=_failure_kind(exc), reason=(
+                    f"continuation from {spec.param} = {values[i + 1]:g}: {exc.reason}; {row.reason}"))
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], values[i], lc), lc.fixed_point
+    return rows  # type: ignore[return-value]
+
+
 class Progress:
     """A plain-text progress bar on a stream (stderr): redrawn in place on a terminal, else every 10 %."""
 
@@ -287,6 +352,22 @@ def _series_task(spec: Sweep, series_value: float) -> list[SweepRow]:
     return run_series(spec, series_value, tick=lambda: _TICKS.put(1))
 
 
+def _rows_task(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
+    tick = (lambda: _TICKS.put(1)) if _TICKS is not None else None
+    return [r for rows in run_rows(spec, series_values, tick) for r in rows]
+
+
+def _rows_chunk(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
+    return [r for rows in run_rows(spec, series_values) for r in rows]
+
+
+ENGINES = ("batch", "scalar")
+"""How a sweep's gaits are solved: all series at once on batched maps (run_rows), or series by
+series on the scalar map (run_series); both give the same rows."""
+CLUSTER_ROWS = 8
+"""Series per task of the batched engine on a Dask cluster."""
+
+
 def default_jobs() -> int:
     """The number of cores this process may use."""
     try:
@@ -296,34 +377,53 @@ def default_jobs() -> int:
 
 
 def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
-              scheduler: str | None = None) -> list[SweepRow]:
-    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process),
-    or one task per series on the Dask cluster at ``scheduler``.
+              scheduler: str | None = None, engine: str = "batch") -> list[SweepRow]:
+    """Every series of ``spec``, in ``jobs`` worker processes (1 = in this process) or as tasks on
+    the Dask cluster at ``scheduler``. With ``engine`` 'batch' a task is a chunk of series solved
+    together (:func:`run_rows`; ``jobs`` chunks, CLUSTER_ROWS series each on a cluster), with
+    'scalar' one series (:func:`run_series`).
 
     Rows come back in series order, each series in value order.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    series = spec.series_values
     if scheduler is not None:
         from .distributed import run_tasks
-        n = len(spec.values)
-        done = (lambda _i: progress.advance(n)) if progress is not None else None
-        return [r for rows in run_tasks(run_series, [(spec, s) for s in spec.series_values], scheduler=scheduler,
-                                        done=done) for r in rows]
-    jobs = min(default_jobs() if jobs is None else jobs, len(spec.series_values))
+        if engine == "batch":
+            tasks = [(spec, tuple(c)) for c in _chunks(series, math.ceil(len(series) / CLUSTER_ROWS))]
+            fn, size = _rows_chunk, [len(t[1]) * len(spec.values) for t in tasks]
+        else:
+            tasks, fn, size = [(spec, s) for s in series], run_series, [len(spec.values)] * len(series)
+        done = (lambda i: progress.advance(size[i])) if progress is not None else None
+        return [r for rows in run_tasks(fn, tasks, scheduler=scheduler, done=done) for r in rows]
+    jobs = min(default_jobs() if jobs is None else jobs, len(series))
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
     tick = progress.advance if progress is not None else None
     if jobs == 1:
-        return [r for s in spec.series_values for r in run_series(spec, s, tick)]
+        if engine == "batch":
+            return [r for rows in run_rows(spec, series, tick) for r in rows]
+        return [r for s in series for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
     with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
-        futures = [pool.submit(_series_task, spec, s) for s in spec.series_values]
+        if engine == "batch":
+            futures = [pool.submit(_rows_task, spec, tuple(c)) for c in _chunks(series, jobs)]
+        else:
+            futures = [pool.submit(_series_task, spec, s) for s in series]
         pending = set(futures)
         while pending:
             _, pending = cf.wait(pending, timeout=0.1)
             _drain(ticks, tick)
         _drain(ticks, tick)
         return [r for f in futures for r in f.result()]
+
+
+def _chunks(values: Sequence[float], n: int) -> list[Sequence[float]]:
+    """``values`` in ``n`` contiguous chunks of nearly equal size."""
+    bounds = np.linspace(0, len(values), n + 1).round().astype(int)
+    return [values[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 
 def _drain(ticks: Any, tick: Callable[[], None] | None) -> None:
