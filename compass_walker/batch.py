@@ -108,7 +108,8 @@ def _array_law(controller: Controller, model: CompassModel, law: Callable | None
         masks.clear()
         u1, u2 = fn(t1, t2, d1, d2)
         zero = np.zeros_like(t1)  # a formula may return a scalar (a torque that is zero or constant)
-        return u1 + zero, u2 + zero, (np.any(masks, axis=0) if masks else no)
+        bad = masks[0] if len(masks) == 1 else np.logical_or.reduce(masks) if masks else no
+        return u1 + zero, u2 + zero, bad
     return on_arrays
 
 
@@ -141,7 +142,10 @@ def _dynamics(model: CompassModel, law: ArrayLaw) -> Callable:
         r1 = u1 + u2 - h1  # S u = (u1 + u2, -u2)
         r2 = -u2 - h2
         det = M11 * M22 - M12 * M12
-        return np.stack([(M22 * r1 - M12 * r2) / det, (M11 * r2 - M12 * r1) / det]), bad
+        out = np.empty((2, y.shape[1]))
+        np.divide(M22 * r1 - M12 * r2, det, out=out[0])
+        np.divide(M11 * r2 - M12 * r1, det, out=out[1])
+        return out, bad
     return f
 
 
@@ -276,6 +280,10 @@ def _check_x0(x0: np.ndarray) -> np.ndarray:
     return x0
 
 
+PAD_LANES = 1024
+"""Stacked lane groups up to this size are evaluated whole (:meth:`_Lanes._group_f`)."""
+
+
 class _Lanes:
     """The lanes' models and laws: lanes of one :func:`~compass_walker.lanes.signature` form a
     group evaluated as one array kernel, with per-lane constants where their parameters differ."""
@@ -303,20 +311,41 @@ class _Lanes:
             self.local[mem] = np.arange(mem.size)
         self.templates = [(stack([models[i] for i in mem]), stack([laws[i] for i in mem])) for mem in self.members]
         self._cache: list[dict] = [{} for _ in self.members]
+        self.pad: list[np.ndarray] = []
+
+    def start(self, x0: np.ndarray) -> None:
+        """The padding states of the groups evaluated whole: the lanes' initial states (n, 4)."""
+        self.pad = [x0[mem].T.copy() for mem in self.members]
 
     def _group_f(self, g: int, idx: np.ndarray) -> Callable:
+        """The dynamics of group g's lanes ``idx`` (positions in the group). A stacked group of at
+        most PAD_LANES lanes is evaluated on all its lanes, the others padded with their last states
+        (a numpy operation costs about the same on a few hundred lanes as on a few, rebuilding the
+        kernel for every new set of lanes does not); a larger one gets the kernel of ``idx``."""
         model, law = self.templates[g]
-        key = idx.tobytes() if is_stacked(model) or is_stacked(law) else b""
+        stacked = is_stacked(model) or is_stacked(law)
+        full = stacked and self.members[g].size <= PAD_LANES
+        key = idx.tobytes() if stacked and not full else b""
         cache = self._cache[g]
         if key not in cache:
             if len(cache) > 8:
                 cache.clear()
-            if key:
-                model, law = take(model, idx), take(law, idx)
+            if stacked:
+                sel = np.arange(self.members[g].size) if full else idx
+                model, law = take(model, sel), take(law, sel)
                 object.__setattr__(model, "_kernel", model._make_terms() if model.dyn_foot.radius is not None
                                    else model._make_general_terms())
             cache[key] = _dynamics(model, _array_law(law, model, None))
-        return cache[key]
+        f = cache[key]
+        if not full:
+            return f
+        pad = self.pad[g]
+
+        def padded(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            pad[:, idx] = y
+            acc, bad = f(pad)
+            return acc[:, idx], bad[idx]
+        return padded
 
     def on(self, L: np.ndarray) -> Callable:
         """y (4, len(L)) of lanes ``L`` -> (ddtheta (2, len(L)), singular mask)."""
@@ -378,6 +407,7 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     models = _per_lane("model", model, n, CompassModel)
     laws = _per_lane("controller", controller, n, Controller)
     lanes = _Lanes(models, laws)
+    lanes.start(x0)
     tables = [_impact_table(m) for m, _, _ in lanes.bound]
     distinct = list(dict.fromkeys(tables))
     which = np.array([distinct.index(t) for t in tables])[lanes.pair]

@@ -4,8 +4,10 @@ A :class:`Sweep` varies ``param`` over ``values`` for each of ``series_values`` 
 Each series is walked in order with continuation (Newton from the previous point's fixed point,
 no settling, so unstable gaits are followed too), then every gait region is extended backwards
 toward smaller values the same way. Where no gait is found the row has status ``'no_gait'`` and
-the reason (the failure kind and message), so the existence boundaries are data. Series run in
-parallel processes, one series per worker (continuation is sequential within a series).
+the reason (the failure kind and message), so the existence boundaries are data. Continuation is
+sequential within a series; the batched engine (the default, :func:`run_rows`) solves a chunk of
+series together, value by value, on batched Poincare maps (batch_newton), the scalar engine
+(:func:`run_series`) one series at a time; chunks or series run in parallel processes.
 
 Swept quantities: ``R`` (foot radius), ``a`` (with ``a + b = l`` held fixed), ``gamma = mH / m``
 (with the total mass ``M = mH + 2 m`` held fixed by default, ``hold='m'`` holds the leg mass),
@@ -364,8 +366,11 @@ def _rows_chunk(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
 ENGINES = ("batch", "scalar")
 """How a sweep's gaits are solved: all series at once on batched maps (run_rows), or series by
 series on the scalar map (run_series); both give the same rows."""
-CLUSTER_ROWS = 8
-"""Series per task of the batched engine on a Dask cluster."""
+CHUNK_ROWS = 32
+"""The batched engine's tasks: at most this many series each, in as few equal chunks as that
+allows. The chunks depend on the sweep only, never on ``jobs`` or a cluster, so every way of
+running gives the same rows (a batch's lanes are computed alike whatever else is in it, but how
+many lanes a batch has decides whether a round goes through the batched or the scalar map)."""
 
 
 def default_jobs() -> int:
@@ -380,8 +385,7 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
               scheduler: str | None = None, engine: str = "batch") -> list[SweepRow]:
     """Every series of ``spec``, in ``jobs`` worker processes (1 = in this process) or as tasks on
     the Dask cluster at ``scheduler``. With ``engine`` 'batch' a task is a chunk of series solved
-    together (:func:`run_rows`; ``jobs`` chunks, CLUSTER_ROWS series each on a cluster), with
-    'scalar' one series (:func:`run_series`).
+    together (:func:`run_rows`, CHUNK_ROWS), with 'scalar' one series (:func:`run_series`).
 
     Rows come back in series order, each series in value order.
     """
@@ -391,25 +395,26 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
     if scheduler is not None:
         from .distributed import run_tasks
         if engine == "batch":
-            tasks = [(spec, tuple(c)) for c in _chunks(series, math.ceil(len(series) / CLUSTER_ROWS))]
+            tasks = [(spec, tuple(c)) for c in _chunks(series)]
             fn, size = _rows_chunk, [len(t[1]) * len(spec.values) for t in tasks]
         else:
             tasks, fn, size = [(spec, s) for s in series], run_series, [len(spec.values)] * len(series)
         done = (lambda i: progress.advance(size[i])) if progress is not None else None
         return [r for rows in run_tasks(fn, tasks, scheduler=scheduler, done=done) for r in rows]
-    jobs = min(default_jobs() if jobs is None else jobs, len(series))
+    chunks = _chunks(series)
+    jobs = min(default_jobs() if jobs is None else jobs, len(chunks) if engine == "batch" else len(series))
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
     tick = progress.advance if progress is not None else None
     if jobs == 1:
         if engine == "batch":
-            return [r for rows in run_rows(spec, series, tick) for r in rows]
+            return [r for c in chunks for rows in run_rows(spec, c, tick) for r in rows]
         return [r for s in series for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
     with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
         if engine == "batch":
-            futures = [pool.submit(_rows_task, spec, tuple(c)) for c in _chunks(series, jobs)]
+            futures = [pool.submit(_rows_task, spec, tuple(c)) for c in chunks]
         else:
             futures = [pool.submit(_series_task, spec, s) for s in series]
         pending = set(futures)
@@ -420,9 +425,9 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
         return [r for f in futures for r in f.result()]
 
 
-def _chunks(values: Sequence[float], n: int) -> list[Sequence[float]]:
-    """``values`` in ``n`` contiguous chunks of nearly equal size."""
-    bounds = np.linspace(0, len(values), n + 1).round().astype(int)
+def _chunks(values: Sequence[float]) -> list[Sequence[float]]:
+    """``values`` in the fewest contiguous chunks of at most CHUNK_ROWS, of nearly equal size."""
+    bounds = np.linspace(0, len(values), math.ceil(len(values) / CHUNK_ROWS) + 1).round().astype(int)
     return [values[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 

@@ -40,3 +40,16 @@ def test_one_axis_swept_keeps_the_other_from_the_base_foot_and_bad_combinations_
         Sweep("RX", (0.3,), foot="fourier:0.5,0.1", base=config_from_mapping({"R": 0.0}).params)
     with pytest.raises(ValueError, match="disagrees with foot"):
         Sweep("R", (0.3,), "RX", (0.4,), base=half)
+
+
+def test_batched_map_equals_the_scalar_map_over_R_and_phi():
+    """A small R x phi map of UVPDW (Fig. 13's setting): same statuses, same numbers."""
+    cfg = config_from_mapping({"model": "semicircular", "law": "uvpdw"})
+    args = (cfg, "R", (0.1, 0.3, 0.6, 0.9), "phi", (0.005, 0.02, 0.035))
+    batch, scalar = compute_map(*args, jobs=1, engine="batch"), compute_map(*args, jobs=1, engine="scalar")
+    np.testing.assert_array_equal(batch.status, scalar.status)
+    assert set(np.unique(scalar.status)) >= {0, 2}
+    for name in ("speed", "period", "specific_resistance"):
+        np.testing.assert_allclose(getattr(batch, name), getattr(scalar, name), rtol=1e-8, equal_nan=True)
+    np.testing.assert_allclose(batch.max_floquet, scalar.max_floquet, rtol=1e-6, equal_nan=True)
+    assert [r.failure_kind for r in batch.rows] == [r.failure_kind for r in scalar.rows]

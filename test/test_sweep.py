@@ -190,3 +190,38 @@ def test_cli_sweep_walks_the_configured_foot(tmp_path):
     model = cw.make_model("semicircular", WalkerParams(), foot=parse_foot("ellipse:0.5,0.4"))
     lc = cw.find_limit_cycle(model, cw.make_controller("uvpdw", model, phi=0.01))
     assert row["speed"] == pytest.approx(lc.speed, rel=1e-8)
+
+
+def _numbers_free(text):
+    """A reason with its numbers blanked: the two engines' states differ in the last digits."""
+    import re
+    return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", text)
+
+
+def test_batched_engine_equals_the_scalar_engine_on_fig13():
+    """Fig. 13's study on a coarse grid: gaits start inside the range (fresh search, then backward
+    continuation), end at both sides; the rows of the two engines are the same rows."""
+    spec = Sweep("R", (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0), "phi", PAPER_PHIS)
+    batch, scalar = run_sweep(spec, jobs=1, engine="batch"), run_sweep(spec, jobs=1, engine="scalar")
+    assert sum(r.ok for r in scalar) >= 12 and sum(not r.ok for r in scalar) >= 4
+    for b, s in zip(batch, scalar):
+        assert (b.series_value, b.value, b.status, b.failure_kind, b.stable) == \
+            (s.series_value, s.value, s.status, s.failure_kind, s.stable)
+        assert _numbers_free(b.reason) == _numbers_free(s.reason)
+        for name in ("period", "speed", "step_length", "specific_resistance", "restored_energy", "heel_strike_loss",
+                     "theta1_plus", "dtheta1_plus", "dtheta2_plus"):
+            assert getattr(b, name) == pytest.approx(getattr(s, name), rel=1e-8, abs=1e-10, nan_ok=True), name
+        # the Floquet Jacobian is a forward difference of step 1e-7: lane-level differences of 1e-15
+        # between the two maps come out as 1e-8
+        assert b.max_floquet == pytest.approx(s.max_floquet, rel=1e-6, nan_ok=True)
+
+
+def test_batched_engine_chunks_do_not_depend_on_jobs(monkeypatch):
+    import compass_walker.sweep as sweep
+    monkeypatch.setattr(sweep, "CHUNK_ROWS", 2)
+    spec = Sweep("R", (0.3, 0.5), "phi", (0.01, 0.02, 0.03))
+    assert [len(c) for c in sweep._chunks(spec.series_values)] == [2, 1]
+    serial, parallel = run_sweep(spec, jobs=1), run_sweep(spec, jobs=2)
+    assert [r.as_dict() for r in serial] == [r.as_dict() for r in parallel]
+    with pytest.raises(ValueError, match="engine must be one of batch, scalar"):
+        run_sweep(spec, engine="gpu")

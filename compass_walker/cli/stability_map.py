@@ -5,7 +5,7 @@ import argparse
 
 from ..distributed import check_scheduler
 from ..stability_map import compute_map, plot, save
-from ..sweep import SWEEPABLE, Progress, parse_values
+from ..sweep import ENGINES, SWEEPABLE, Progress, parse_values
 from . import EXIT_OK
 from .common import add_walker_options, walker_config
 from .outputs import add_output_options
@@ -14,14 +14,17 @@ from .outputs import add_output_options
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("stability-map", help="existence, stability and speed of gaits over a 2-D parameter grid",
                        description="The period-1 gait at every point of --x x --y, by continuation along x "
-                                   "(the sweep's), one row per y value in parallel. Values: 'START:STOP:NUM' "
+                                   "(the sweep's), rows (y values) solved together and in parallel. Values: 'START:STOP:NUM' "
                                    "or a comma-separated list. Writes OUT.png, OUT.npz and OUT.csv.")
     add_walker_options(p)
     p.add_argument("--x", required=True, choices=SWEEPABLE, help="parameter along the rows (continuation)")
     p.add_argument("--x-values", required=True, help="its values, e.g. 0.1:1:19")
     p.add_argument("--y", required=True, choices=SWEEPABLE, help="parameter across the rows")
     p.add_argument("--y-values", required=True, help="its values, e.g. 0.005:0.03:6")
-    add_output_options(p, "local worker processes, one row each (default: all cores)")
+    add_output_options(p, "local worker processes, a chunk of rows each (default: all cores)")
+    p.add_argument("--engine", choices=ENGINES, default="batch",
+                   help="batch: the rows of a chunk solved together on batched maps (default); scalar: row by row "
+                        "on the scalar map (the same map)")
     p.set_defaults(run=run)
 
 
@@ -34,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
     xs, ys = parse_values(args.x_values), parse_values(args.y_values)
     scheduler = check_scheduler(args.scheduler)
     progress = None if args.quiet else Progress(len(xs) * len(ys), "stability-map")
-    smap = compute_map(cfg, args.x, xs, args.y, ys, jobs=args.jobs, scheduler=scheduler, progress=progress)
+    smap = compute_map(cfg, args.x, xs, args.y, ys, jobs=args.jobs, scheduler=scheduler, progress=progress,
+                       engine=args.engine)
     c = smap.counts()
     print(f"{smap.status.size} points: stable {c['stable']}, unstable {c['unstable']}, no gait {c['no_gait']}")
     for j, y in enumerate(smap.ys):

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from ..distributed import SCHEDULER_HELP, check_scheduler
-from ..sweep import COLUMNS, HOLDS, SWEEPABLE, Progress, Sweep, SweepRow, parse_values, run_sweep, summarize
+from ..sweep import COLUMNS, ENGINES, HOLDS, SWEEPABLE, Progress, Sweep, SweepRow, parse_values, run_sweep, summarize
 from . import EXIT_OK
 from .common import add_walker_options, dump_json, walker_config
 
@@ -24,7 +24,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--series-values", help="values of --series, e.g. 0.01,0.02,0.03")
     p.add_argument("--hold", choices=HOLDS, default="M",
                    help="for gamma: hold the total mass M = mH + 2m (default) or the leg mass m")
-    p.add_argument("--jobs", type=int, help="worker processes, one series each (default: all cores)")
+    p.add_argument("--jobs", type=int, help="worker processes, a chunk of series each (default: all cores)")
+    p.add_argument("--engine", choices=ENGINES, default="batch",
+                   help="batch: the series of a chunk solved together on batched maps (default); scalar: series "
+                        "by series on the scalar map (the same rows)")
     p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
     p.add_argument("--csv", type=Path, help="write the rows to this CSV file")
     p.add_argument("--json", type=Path, help="write the sweep, its rows and the summary to this JSON file")
@@ -76,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"jobs must be >= 1 (got {args.jobs})")
     total = len(spec.values) * len(spec.series_values)
     progress = None if args.quiet else Progress(total, f"sweep {spec.param}")
-    rows = run_sweep(spec, jobs=args.jobs, progress=progress, scheduler=check_scheduler(args.scheduler))
+    rows = run_sweep(spec, jobs=args.jobs, progress=progress, scheduler=check_scheduler(args.scheduler),
+                     engine=args.engine)
     summary = summarize(rows)
     print("\n".join(_table(rows) + _summary_lines(summary)))
     if args.csv:
