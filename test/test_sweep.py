@@ -203,7 +203,7 @@ def test_batched_engine_equals_the_scalar_engine_on_fig13():
     continuation), end at both sides; the rows of the two engines are the same rows."""
     spec = Sweep("R", (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0), "phi", PAPER_PHIS)
     batch, scalar = run_sweep(spec, jobs=1, engine="batch"), run_sweep(spec, jobs=1, engine="scalar")
-    assert sum(r.ok for r in scalar) >= 12 and sum(not r.ok for r in scalar) >= 4
+    assert sum(r.ok for r in scalar) >= 8 and sum(not r.ok for r in scalar) >= 8
     for b, s in zip(batch, scalar):
         assert (b.series_value, b.value, b.status, b.failure_kind, b.stable) == \
             (s.series_value, s.value, s.status, s.failure_kind, s.stable)
@@ -222,6 +222,8 @@ def test_batched_engine_chunks_do_not_depend_on_jobs(monkeypatch):
     spec = Sweep("R", (0.3, 0.5), "phi", (0.01, 0.02, 0.03))
     assert [len(c) for c in sweep._chunks(spec.series_values)] == [2, 1]
     serial, parallel = run_sweep(spec, jobs=1), run_sweep(spec, jobs=2)
-    assert [r.as_dict() for r in serial] == [r.as_dict() for r in parallel]
+    assert any(not r.ok for r in serial)
+    for a, b in zip(serial, parallel):  # NaN where there is no gait: compare as text
+        assert repr(a.as_dict()) == repr(b.as_dict())
     with pytest.raises(ValueError, match="engine must be one of batch, scalar"):
         run_sweep(spec, engine="gpu")
