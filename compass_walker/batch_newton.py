@@ -245,7 +245,7 @@ def solve(problems: Sequence[Problem], *, tol: float = TOL, max_iter: int = MAX_
     return answers  # type: ignore[return-value]
 
 
-MIN_BATCH_LANES = 48
+MIN_BATCH_LANES = 32
 """Fewer map evaluations than this in a round go through the scalar map: a batched walk's cost is
 mostly per integrator step, not per lane, and below this it is slower (benchmarks/bench_map.py)."""
 
