@@ -4,9 +4,10 @@ Run: ``python benchmarks/bench_map.py [--nx 20] [--ny 20] [--jobs 1]``. The map 
 semicircular feet over R x phi (R in [0.05, 1] m, phi in [0.005, 0.03] rad; Fig. 13's study on a
 grid): ``stability_map.compute_map`` with ``engine='batch'`` (every row's continuation at one R
 solved together, batch_newton) and with ``engine='scalar'`` (row by row on the scalar map), with
-the same ``--jobs``. It prints both wall times, their ratio (the number to read; it depends on
-the load of the machine, both are measured in the same run), the cell counts and the largest
-difference between the two maps' rows (statuses must be identical).
+the same ``--jobs``, ``--repeats`` times interleaved. It prints every wall time, the ratio of the
+best of each (the number to read; it depends on the load of the machine, both are measured in the
+same run), the cell counts and the largest difference between the two maps' rows (statuses must
+be identical).
 """
 from __future__ import annotations
 
@@ -40,18 +41,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--nx", type=int, default=20, help="R values (default 20)")
     parser.add_argument("--ny", type=int, default=20, help="phi values, the rows (default 20)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes of both engines (default 1)")
+    parser.add_argument("--repeats", type=int, default=2, help="rounds of the two engines, interleaved; the best counts")
     args = parser.parse_args(argv)
     cfg = config_from_mapping({"model": "semicircular", "law": "uvpdw"})
     xs = tuple(round(float(v), 9) for v in np.linspace(0.05, 1.0, args.nx))
     ys = tuple(round(float(v), 9) for v in np.linspace(0.005, 0.03, args.ny))
     print(f"compass_walker {cw.__version__}, numpy {np.__version__}, Python {sys.version.split()[0]}; "
           f"UVPDW semicircular, R x phi = {args.nx} x {args.ny}, jobs {args.jobs}")
-    maps, times = {}, {}
-    for engine in ("batch", "scalar"):
-        t0 = time.perf_counter()
-        maps[engine] = compute_map(cfg, "R", xs, "phi", ys, jobs=args.jobs, engine=engine)
-        times[engine] = time.perf_counter() - t0
-        print(f"{engine:6s}: {times[engine]:7.1f} s, {maps[engine].counts()}")
+    maps, times = {}, {"batch": math.inf, "scalar": math.inf}
+    for _ in range(args.repeats):  # interleaved: a change of the machine's load hits both
+        for engine in ("batch", "scalar"):
+            t0 = time.perf_counter()
+            maps[engine] = compute_map(cfg, "R", xs, "phi", ys, jobs=args.jobs, engine=engine)
+            times[engine] = min(times[engine], time.perf_counter() - t0)
+            print(f"{engine:6s}: {time.perf_counter() - t0:7.1f} s, {maps[engine].counts()}")
     differ, worst = compare(maps["batch"].rows, maps["scalar"].rows)
     print(f"batch/scalar = {times['batch'] / times['scalar']:.3f}; rows with another status: {differ}, "
           f"largest relative difference of a number: {worst:.2g}")

@@ -268,32 +268,25 @@ def _broke(spec: Sweep, value: float, exc: NoGaitFound) -> NoGaitFound:
     return path_broke(1.0, f"{spec.param} = {value:g}", 0, exc)
 
 
-SPECULATE = True
-
-
 def run_rows(spec: Sweep, series_values: Sequence[float], tick: Callable[[], None] | None = None,
              ) -> list[list[SweepRow]]:
-    """:func:`run_series` of every series at once, value by value (the batched engine): each value's
-    continuation and fresh searches of all series are solved together (batch_newton.solve, the
-    scalar Newton's iterations on batched maps), then the gait regions are extended backwards the
-    same way. Rows equal run_series's to the integrator tolerance."""
+    """:func:`run_series` of every series at once (the batched engine), solved by batch_newton.solve
+    (the scalar Newton's iterations on batched maps): first the fresh search of every point in one
+    batch (a pure function of the point, used where the series' order asks for one; the others are
+    the price of a wide batch), then value by value the continuations of all series together, then
+    the backward extensions of the gait regions. Rows equal run_series's to the integrator tolerance."""
     values, K = spec.values, len(series_values)
     rows: list[list[SweepRow | None]] = [[None] * len(values) for _ in range(K)]
     fixed: list[list[np.ndarray | None]] = [[None] * len(values) for _ in range(K)]
-    pre: dict = {}
-    if SPECULATE:
-        cells = [(r, i) for r in range(K) for i in range(len(values))]
-        pre = dict(zip(cells, solve([Problem(*spec.build(series_values[r], values[i])) for r, i in cells])))
+    cells = [(r, i) for r in range(K) for i in range(len(values))]
+    pre = dict(zip(cells, solve([Problem(*spec.build(series_values[r], values[i])) for r, i in cells])))
     for i, v in enumerate(values):
         cont = [r for r in range(K) if i and fixed[r][i - 1] is not None]
         todo = [r for r in range(K) if r not in cont]
         reasons: dict[int, list[str]] = {r: [] for r in range(K)}
         kinds: dict[int, list[str]] = {r: [] for r in range(K)}
-        need = [r for r in todo if (r, i) not in pre]
-        problems = [_continuation(spec, series_values[r], v, fixed[r][i - 1]) for r in cont]
-        problems += [Problem(*spec.build(series_values[r], v)) for r in need]
-        answers = solve(problems)
-        for r, lc in zip(cont, answers[:len(cont)]):
+        answers = solve([_continuation(spec, series_values[r], v, fixed[r][i - 1]) for r in cont])
+        for r, lc in zip(cont, answers):
             if isinstance(lc, NoGaitFound):
                 exc = _broke(spec, v, lc)
                 reasons[r].append(f"continuation from {spec.param} = {values[i - 1]:g}: {exc.reason}")
@@ -301,12 +294,8 @@ def run_rows(spec: Sweep, series_values: Sequence[float], tick: Callable[[], Non
                 todo.append(r)
             else:
                 rows[r][i], fixed[r][i] = _row(spec, series_values[r], v, lc), lc.fixed_point
-        fresh = dict(zip(need, answers[len(cont):]))
-        fresh.update({r: pre[r, i] for r in todo if (r, i) in pre})
-        late = [r for r in todo if r not in fresh]
-        fresh.update(zip(late, solve([Problem(*spec.build(series_values[r], v)) for r in late])))
-        for r in sorted(fresh):
-            lc = fresh[r]
+        for r in sorted(todo):
+            lc = pre[r, i]
             if isinstance(lc, NoGaitFound):
                 reasons[r].append(f"fresh search: {lc.reason}")
                 kinds[r].append(_failure_kind(lc))
