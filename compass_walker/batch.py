@@ -155,16 +155,27 @@ def _comb(c: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 
 def _dop853(f: Callable, y: np.ndarray, a0: np.ndarray, h: np.ndarray, rtol: float, atol: float):
-    """One DOP853 step of every lane: (y_new, ddtheta at y_new, error norm, singular mask)."""
+    """One DOP853 step of every lane: (y_new, ddtheta at y_new, error norm, singular mask, the state
+    each singular lane's law was first singular at (4, n), NaN elsewhere; None if no lane is)."""
     n = y.shape[1]
     K = np.empty((_NS, 4, n))
     K[0, :2], K[0, 2:] = y[2:], a0
     bad = np.zeros(n, dtype=bool)
+    at = None
+
+    def note(b: np.ndarray, state: np.ndarray) -> None:
+        nonlocal at
+        if b.any():
+            at = np.full((4, n), np.nan) if at is None else at
+            first = b & ~bad
+            at[:, first] = state[:, first]
+            bad[first] = True
+
     for i in range(1, _NS):
         s = y + h * _comb(_A[i], K[:i])
         K[i, :2] = s[2:]
         K[i, 2:], b = f(s)
-        bad |= b
+        note(b, s)
     z = y + h * _comb(_B, K)
     sc = atol + rtol * np.maximum(np.abs(y), np.abs(z))
     e5 = np.sum((_comb(_E5, K) / sc) ** 2, axis=0)
@@ -173,7 +184,8 @@ def _dop853(f: Callable, y: np.ndarray, a0: np.ndarray, h: np.ndarray, rtol: flo
     with np.errstate(invalid="ignore", divide="ignore"):
         err = np.where(den > 0.0, np.abs(h) * e5 / np.sqrt(den * 4.0), 0.0)
     a_new, b = f(z)
-    return z, a_new, err, bad | b
+    note(b, z)
+    return z, a_new, err, bad, at
 
 
 # ---- impact ----------------------------------------------------------------------------------
@@ -240,6 +252,9 @@ class BatchWalk:
     value of its fall ('' if none) at ``failure_time[i]`` in step ``failure_step[i]``, in state
     ``failure_state[i]``; ``stopped[i]`` marks a lane ended early by ``stop``, ``abandoned[i]`` one
     left unfinished by ``tail`` (the steps it completed are booked, the one under way is not).
+    ``singular_state[i]`` is, for a 'singularity', the state at which the law was singular (the
+    stage of the integrator step; NaN where unknown), the state of the scalar path's
+    ControllerSingularity.
     """
 
     x_plus: np.ndarray
@@ -251,6 +266,7 @@ class BatchWalk:
     failure_state: np.ndarray
     stopped: np.ndarray
     abandoned: np.ndarray
+    singular_state: np.ndarray
 
     @property
     def fell(self) -> np.ndarray:
@@ -420,6 +436,7 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     y = x0.T.copy()
     all_lanes = np.arange(n)
     a, bad = lanes.on(all_lanes)(y)
+    at_x0 = bad.copy()  # singular at x0 itself (the others below, within initial_step: state unknown)
     scalar_f = []
     for m, _, law in lanes.bound:
         acc = m.accel_fn()
@@ -440,18 +457,23 @@ def walk(model: CompassModel | Sequence[CompassModel], controller: Controller | 
     out = BatchWalk(x_plus=np.full((steps, n, 4), np.nan), period=np.full((steps, n), np.nan),
                     steps_walked=walked, failure=np.full(n, "", dtype=object), failure_time=np.full(n, np.nan),
                     failure_step=np.full(n, -1), failure_state=np.full((n, 4), np.nan),
-                    stopped=np.zeros(n, dtype=bool), abandoned=np.zeros(n, dtype=bool))
+                    stopped=np.zeros(n, dtype=bool), abandoned=np.zeros(n, dtype=bool),
+                    singular_state=np.full((n, 4), np.nan))
     active = np.ones(n, dtype=bool)
 
-    def fail(lanes: np.ndarray, kind: FailureKind, when: np.ndarray, state: np.ndarray) -> None:
+    def fail(lanes: np.ndarray, kind: FailureKind, when: np.ndarray, state: np.ndarray,
+             at: np.ndarray | None = None) -> None:
         out.failure[lanes] = kind.value
         out.failure_time[lanes] = when
         out.failure_step[lanes] = walked[lanes]
         out.failure_state[lanes] = state.T
+        if at is not None:
+            out.singular_state[lanes] = at.T
         active[lanes] = False
 
     if bad.any():
         fail(np.flatnonzero(bad), FailureKind.SINGULARITY, t[bad], y[:, bad])
+        out.singular_state[at_x0] = y[:, at_x0].T
     parked = np.zeros(n, dtype=bool)  # lanes whose step crossed theta1 + theta2 = 0, located in bulk
     park_y, park_a, park_h, park_y1 = np.empty((4, n)), np.empty((2, n)), np.empty(n), np.empty((4, n))
     with np.errstate(all="ignore"):
@@ -490,9 +512,9 @@ def _advance(lanes, L, y, a, h, t, t_step, err_prev, effort, rtol, atol, tol, hi
     yL, aL, hh = y[:, L], a[:, L], h[L]
     if not L.size:
         return L, np.zeros(0, dtype=bool), yL, aL, hh, yL
-    y_new, a_new, err, sing = _dop853(lanes.on(L), yL, aL, hh, rtol, atol)
+    y_new, a_new, err, sing, at = _dop853(lanes.on(L), yL, aL, hh, rtol, atol)
     if sing.any():
-        fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing])
+        fail(L[sing], FailureKind.SINGULARITY, t[L[sing]], yL[:, sing], at[:, sing])
     finite = np.all(np.isfinite(y_new), axis=0)
     live = ~sing
     nonfin = live & ~finite
@@ -572,14 +594,16 @@ def _locate(lanes: _Lanes, L: np.ndarray, y: np.ndarray, a: np.ndarray, h: np.nd
     tau = s * h
     tau_out, y_out = tau.copy(), np.empty_like(y)
     bad = np.zeros(s.size, dtype=bool)
+    at = np.full((4, s.size), np.nan)
     on = np.ones(s.size, dtype=bool)
     for _ in range(6):  # Newton on re-integrated steps
         i = np.flatnonzero(on)
         if not i.size:
             break
-        y_tau, a_tau, _, b = _dop853(lanes.on(L[i]), y[:, i], a[:, i], tau[i], 1.0, 1.0)
+        y_tau, a_tau, _, b, at_i = _dop853(lanes.on(L[i]), y[:, i], a[:, i], tau[i], 1.0, 1.0)
         if b.any():
             bad[i[b]] = True
+            at[:, i[b]] = at_i[:, b]
             on[i[b]] = False
         e, de = y_tau[0] + y_tau[1], y_tau[2] + y_tau[3]
         y_out[:, i] = y_tau
@@ -598,14 +622,14 @@ def _locate(lanes: _Lanes, L: np.ndarray, y: np.ndarray, a: np.ndarray, h: np.nd
         tau[i[step]] += d[step]
     last = on  # six Newton steps without the first-order finish: the last tau, its state before it
     tau_out[last] = tau[last]
-    return tau_out, y_out, bad
+    return tau_out, y_out, bad, at
 
 
 def _heel_strikes(lane_set, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walked, out, fail, steps, stop, active) -> None:
     """Locate, apply and book the heel strikes of ``lanes`` (HybridStepper.advance's event branch)."""
-    tau, x_minus, bad = _locate(lane_set, lanes, y, a, h, y1)
+    tau, x_minus, bad, at = _locate(lane_set, lanes, y, a, h, y1)
     if bad.any():
-        fail(lanes[bad], FailureKind.SINGULARITY, t[lanes[bad]], y[:, bad])
+        fail(lanes[bad], FailureKind.SINGULARITY, t[lanes[bad]], y[:, bad], at[:, bad])
     ok = ~bad
     lanes, tau, x_minus = lanes[ok], tau[ok], x_minus[:, ok]
     if not lanes.size:
@@ -633,4 +657,4 @@ def _heel_strikes(lane_set, impact, lanes, y, a, h, y1, t, t_step, Y, Acc, walke
     acc, b = lane_set.on(lanes)(x_plus)
     Y[:, lanes], Acc[:, lanes] = x_plus, acc
     if b.any():
-        fail(lanes[b], FailureKind.SINGULARITY, t[lanes[b]], x_plus[:, b])
+        fail(lanes[b], FailureKind.SINGULARITY, t[lanes[b]], x_plus[:, b], x_plus[:, b])

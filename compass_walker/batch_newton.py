@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .batch import walk
-from .controllers import Controller
-from .gait import GaitFailure
+from .batch import BatchWalk, walk
+from .controllers import Controller, ControllerSingularity
+from .gait import FailureKind, GaitFailure
 from .limit_cycle import (
     _MAX_THETA1,
     DEFAULT_GUESSES,
@@ -260,8 +260,24 @@ def _images(lanes: list, problems: Sequence[Problem], maps: Sequence[PoincareMap
     x0 = np.array([_to_state(z) for _, z in points])
     res = walk([problems[k].model for k, _ in points], [problems[k].law for k, _ in points], x0, 1,
                tolerances=tolerances, tail=MIN_BATCH_LANES // 4)
-    return [_scalar_image(maps[k], z) if res.abandoned[i] else None if res.fell[i] or res.steps_walked[i] < 1
+    return [_scalar_image(maps[k], z) if res.abandoned[i] else _singularity(maps[k], res, i) if res.fell[i]
             else res.x_plus[0, i, [0, 2, 3]] for i, (k, z) in enumerate(points)]
+
+
+def _singularity(P: PoincareMap, res: BatchWalk, i: int) -> GaitFailure | None:
+    """Lane i's fall as the scalar step's GaitFailure where it is the law's singularity at a known
+    state (the bound law raises the scalar path's ControllerSingularity there); None for the others,
+    which the scalar step then reproduces (a singularity is found after many shrinking steps, the
+    other falls soon)."""
+    at = res.singular_state[i]
+    if res.failure[i] != FailureKind.SINGULARITY.value or not np.all(np.isfinite(at)):
+        return None
+    try:
+        P.law(*(float(v) for v in at))
+    except ControllerSingularity as exc:
+        return GaitFailure(FailureKind.SINGULARITY, float(res.failure_time[i]), int(res.failure_step[i]), str(exc),
+                           tuple(float(v) for v in res.failure_state[i]))
+    return None
 
 
 def _scalar_image(P: PoincareMap, z: np.ndarray) -> np.ndarray | GaitFailure:

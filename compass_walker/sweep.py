@@ -364,7 +364,7 @@ def _rows_chunk(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
 ENGINES = ("batch", "scalar")
 """How a sweep's gaits are solved: all series at once on batched maps (run_rows), or series by
 series on the scalar map (run_series); both give the same rows."""
-CHUNK_ROWS = 16
+CHUNK_ROWS = 32
 """The batched engine's tasks: at most this many series each, in as few equal chunks as that
 allows. The chunks depend on the sweep only, never on ``jobs`` or a cluster, so every way of
 running gives the same rows (a batch's lanes are computed alike whatever else is in it, but how

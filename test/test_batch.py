@@ -1,6 +1,8 @@
 """The batched integrator against the scalar path: laws on arrays, the impact table, whole walks."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -82,12 +84,24 @@ def _compare(model, law, x0, steps):
             np.testing.assert_allclose(res.x_plus[:len(xp), i], xp, rtol=0, atol=1e-9)
             np.testing.assert_allclose(res.period[:len(xp), i], [s.period for s in ref.steps], rtol=0, atol=1e-9)
         assert np.all(np.isnan(res.x_plus[len(ref.steps):, i]))
+        if ref.failure and np.all(np.isfinite(res.singular_state[i])):  # the law's own message, from the batch
+            with pytest.raises(cw.ControllerSingularity) as exc:
+                law.bind(model)(*res.singular_state[i].tolist())
+            _same_text(str(exc.value), ref.failure.reason)
         if ref.failure:
             assert res.failure_step[i] == ref.failure.step_index
             # where a fall is detected depends on the step sequence; near a law's singular point
             # the steps shrink and the two paths stop a few 1e-6 rad/s apart
             np.testing.assert_allclose(res.failure_state[i], ref.failure.state, rtol=0, atol=1e-4)
     return kinds
+
+
+def _same_text(a: str, b: str) -> None:
+    """Equal but for numbers within 2e-6 (6 decimals printed of states 1e-9 apart)."""
+    number = r"-?\d+\.?\d*(?:e[-+]?\d+)?"
+    assert re.sub(number, "#", a) == re.sub(number, "#", b)
+    np.testing.assert_allclose([float(v) for v in re.findall(number, a)], [float(v) for v in re.findall(number, b)],
+                               rtol=0, atol=2e-6)
 
 
 def _around_gait(model, law, n: int, seed: int, d_theta: tuple, d_rate1: float, d_rate2: float = 0.0):
