@@ -268,18 +268,30 @@ def _broke(spec: Sweep, value: float, exc: NoGaitFound) -> NoGaitFound:
     return path_broke(1.0, f"{spec.param} = {value:g}", 0, exc)
 
 
-def run_rows(spec: Sweep, series_values: Sequence[float], tick: Callable[[], None] | None = None,
-             ) -> list[list[SweepRow]]:
+Answer = LimitCycle | NoGaitFound
+
+
+def fresh_searches(spec: Sweep, points: Sequence[tuple[float, float]]) -> list[Answer]:
+    """The fresh search (find_limit_cycle without continuation) at each (series value, value), in one
+    batch (batch_newton.solve)."""
+    return solve([Problem(*spec.build(s, v)) for s, v in points])
+
+
+def run_rows(spec: Sweep, series_values: Sequence[float], fresh: Sequence[Sequence[Answer]] | None = None,
+             tick: Callable[[], None] | None = None) -> list[list[SweepRow]]:
     """:func:`run_series` of every series at once (the batched engine), solved by batch_newton.solve
-    (the scalar Newton's iterations on batched maps): first the fresh search of every point in one
-    batch (a pure function of the point, used where the series' order asks for one; the others are
-    the price of a wide batch), then value by value the continuations of all series together, then
-    the backward extensions of the gait regions. Rows equal run_series's to the integrator tolerance."""
+    (the scalar Newton's iterations on batched maps): the fresh search of every point
+    (``fresh[r][i]`` for series r and value i, else :func:`fresh_searches` here; a pure function of
+    the point, used where the series' order asks for one, the others are the price of a wide batch),
+    then value by value the continuations of all series together, then the backward extensions of
+    the gait regions. Rows equal run_series's to the integrator tolerance."""
     values, K = spec.values, len(series_values)
     rows: list[list[SweepRow | None]] = [[None] * len(values) for _ in range(K)]
     fixed: list[list[np.ndarray | None]] = [[None] * len(values) for _ in range(K)]
-    cells = [(r, i) for r in range(K) for i in range(len(values))]
-    pre = dict(zip(cells, solve([Problem(*spec.build(series_values[r], values[i])) for r, i in cells])))
+    if fresh is None:
+        found = iter(fresh_searches(spec, [(s, v) for s in series_values for v in values]))
+        fresh = [[next(found) for _ in values] for _ in series_values]
+    pre = {(r, i): fresh[r][i] for r in range(K) for i in range(len(values))}
     for i, v in enumerate(values):
         cont = [r for r in range(K) if i and fixed[r][i - 1] is not None]
         todo = [r for r in range(K) if r not in cont]
@@ -352,23 +364,21 @@ def _series_task(spec: Sweep, series_value: float) -> list[SweepRow]:
     return run_series(spec, series_value, tick=lambda: _TICKS.put(1))
 
 
-def _rows_task(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
-    tick = (lambda: _TICKS.put(1)) if _TICKS is not None else None
-    return [r for rows in run_rows(spec, series_values, tick) for r in rows]
-
-
-def _rows_chunk(spec: Sweep, series_values: Sequence[float]) -> list[SweepRow]:
-    return [r for rows in run_rows(spec, series_values) for r in rows]
+def _rows_chunk(spec: Sweep, series_values: Sequence[float], fresh: Sequence[Sequence[Answer]]) -> list[SweepRow]:
+    return [r for rows in run_rows(spec, series_values, fresh) for r in rows]
 
 
 ENGINES = ("batch", "scalar")
 """How a sweep's gaits are solved: all series at once on batched maps (run_rows), or series by
 series on the scalar map (run_series); both give the same rows."""
 CHUNK_ROWS = 32
-"""The batched engine's tasks: at most this many series each, in as few equal chunks as that
-allows. The chunks depend on the sweep only, never on ``jobs`` or a cluster, so every way of
-running gives the same rows (a batch's lanes are computed alike whatever else is in it, but how
-many lanes a batch has decides whether a round goes through the batched or the scalar map)."""
+"""The batched engine's continuation tasks: at most this many series each."""
+CHUNK_POINTS = 256
+"""The batched engine's fresh-search tasks: at most this many points each. Both kinds of chunks
+(as few, as equal as their limit allows) depend on the sweep only, never on ``jobs`` or a cluster,
+so every way of running gives the same rows (a batch's lanes are computed alike whatever else is in
+it, but how many lanes a batch has decides whether a round goes through the batched or the scalar
+map)."""
 
 
 def default_jobs() -> int:
@@ -382,39 +392,34 @@ def default_jobs() -> int:
 def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
               scheduler: str | None = None, engine: str = "batch") -> list[SweepRow]:
     """Every series of ``spec``, in ``jobs`` worker processes (1 = in this process) or as tasks on
-    the Dask cluster at ``scheduler``. With ``engine`` 'batch' a task is a chunk of series solved
-    together (:func:`run_rows`, CHUNK_ROWS), with 'scalar' one series (:func:`run_series`).
+    the Dask cluster at ``scheduler``. With ``engine`` 'batch' the tasks are chunks of points' fresh
+    searches, then chunks of series solved together (:func:`run_rows`), with 'scalar' one series
+    each (:func:`run_series`).
 
     Rows come back in series order, each series in value order.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
     series = spec.series_values
-    if scheduler is not None:
-        from .distributed import run_tasks
-        if engine == "batch":
-            tasks = [(spec, tuple(c)) for c in _chunks(series)]
-            fn, size = _rows_chunk, [len(t[1]) * len(spec.values) for t in tasks]
-        else:
-            tasks, fn, size = [(spec, s) for s in series], run_series, [len(spec.values)] * len(series)
-        done = (lambda i: progress.advance(size[i])) if progress is not None else None
-        return [r for rows in run_tasks(fn, tasks, scheduler=scheduler, done=done) for r in rows]
-    chunks = _chunks(series)
-    jobs = min(default_jobs() if jobs is None else jobs, len(chunks) if engine == "batch" else len(series))
+    jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
+    if engine == "batch":
+        return _batch_sweep(spec, jobs, progress, scheduler)
+    if scheduler is not None:
+        from .distributed import run_tasks
+        n = len(spec.values)
+        done = (lambda _i: progress.advance(n)) if progress is not None else None
+        return [r for rows in run_tasks(run_series, [(spec, s) for s in series], scheduler=scheduler, done=done)
+                for r in rows]
+    jobs = min(jobs, len(series))
     tick = progress.advance if progress is not None else None
     if jobs == 1:
-        if engine == "batch":
-            return [r for c in chunks for rows in run_rows(spec, c, tick) for r in rows]
         return [r for s in series for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
     with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
-        if engine == "batch":
-            futures = [pool.submit(_rows_task, spec, tuple(c)) for c in chunks]
-        else:
-            futures = [pool.submit(_series_task, spec, s) for s in series]
+        futures = [pool.submit(_series_task, spec, s) for s in series]
         pending = set(futures)
         while pending:
             _, pending = cf.wait(pending, timeout=0.1)
@@ -423,9 +428,27 @@ def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = 
         return [r for f in futures for r in f.result()]
 
 
-def _chunks(values: Sequence[float]) -> list[Sequence[float]]:
-    """``values`` in the fewest contiguous chunks of at most CHUNK_ROWS, of nearly equal size."""
-    bounds = np.linspace(0, len(values), math.ceil(len(values) / CHUNK_ROWS) + 1).round().astype(int)
+def _batch_sweep(spec: Sweep, jobs: int, progress: Progress | None, scheduler: str | None) -> list[SweepRow]:
+    """The batched engine: the fresh searches of all points in chunks of CHUNK_POINTS, then the
+    series in chunks of CHUNK_ROWS (run_rows), each stage's chunks as parallel tasks."""
+    from .distributed import run_tasks
+    series, n = spec.series_values, len(spec.values)
+    points = [(s, v) for s in series for v in spec.values]
+    parts = _chunks(points, CHUNK_POINTS)
+    found = [a for part in run_tasks(fresh_searches, [(spec, p) for p in parts], scheduler=scheduler,
+                                     jobs=min(jobs, len(parts))) for a in part]
+    chunks, tasks, start = _chunks(series, CHUNK_ROWS), [], 0
+    for c in chunks:
+        tasks.append((spec, tuple(c), [found[(start + r) * n:(start + r + 1) * n] for r in range(len(c))]))
+        start += len(c)
+    done = (lambda i: progress.advance(len(chunks[i]) * n)) if progress is not None else None
+    return [r for rows in run_tasks(_rows_chunk, tasks, scheduler=scheduler, jobs=min(jobs, len(chunks)), done=done)
+            for r in rows]
+
+
+def _chunks(values: Sequence, most: int) -> list[Sequence]:
+    """``values`` in the fewest contiguous chunks of at most ``most``, of nearly equal size."""
+    bounds = np.linspace(0, len(values), math.ceil(len(values) / most) + 1).round().astype(int)
     return [values[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 
