@@ -2,8 +2,8 @@
 
 A map is a :class:`~compass_walker.sweep.Sweep` with the y parameter as its series: each row (one
 y value) is solved by the sweep's continuation along x (forward, then backwards into each gait
-region); the batched engine solves all rows of a chunk at one x together, chunks of rows in
-parallel (local processes or a Dask cluster). Status per cell: no gait, unstable
+region), rows in parallel (local processes or a Dask cluster); the batched engine solves the rows
+of a chunk at one x together instead. Status per cell: no gait, unstable
 (largest Floquet modulus >= 1) or stable. The foot's ellipse axes RX, RZ are grid parameters too
 (the foot is then ellipse:RX,RZ).
 """
@@ -47,7 +47,7 @@ class StabilityMap:
 
 def compute_map(config: WalkerConfig, x_param: str, xs: Sequence[float], y_param: str, ys: Sequence[float], *,
                 jobs: int | None = None, scheduler: str | None = None,
-                progress: Progress | None = None, engine: str = "batch") -> StabilityMap:
+                progress: Progress | None = None, engine: str = "scalar") -> StabilityMap:
     """The map of the gait of ``config`` (model, law, parameters) over ``x_param`` x ``y_param``;
     ``engine`` as in :func:`~compass_walker.sweep.run_sweep` (the same map either way)."""
     spec = Sweep(param=x_param, values=tuple(xs), series_param=y_param, series_values=tuple(ys),

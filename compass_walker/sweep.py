@@ -5,9 +5,9 @@ Each series is walked in order with continuation (Newton from the previous point
 no settling, so unstable gaits are followed too), then every gait region is extended backwards
 toward smaller values the same way. Where no gait is found the row has status ``'no_gait'`` and
 the reason (the failure kind and message), so the existence boundaries are data. Continuation is
-sequential within a series; the batched engine (the default, :func:`run_rows`) solves a chunk of
-series together, value by value, on batched Poincare maps (batch_newton), the scalar engine
-(:func:`run_series`) one series at a time; chunks or series run in parallel processes.
+sequential within a series; the scalar engine (the default, :func:`run_series`) solves one series
+at a time, the batched engine (:func:`run_rows`) a chunk of series together, value by value, on
+batched Poincare maps (batch_newton); series or chunks run in parallel processes.
 
 Swept quantities: ``R`` (foot radius), ``a`` (with ``a + b = l`` held fixed), ``gamma = mH / m``
 (with the total mass ``M = mH + 2 m`` held fixed by default, ``hold='m'`` holds the leg mass),
@@ -368,9 +368,10 @@ def _rows_chunk(spec: Sweep, series_values: Sequence[float], fresh: Sequence[Seq
     return [r for rows in run_rows(spec, series_values, fresh) for r in rows]
 
 
-ENGINES = ("batch", "scalar")
-"""How a sweep's gaits are solved: all series at once on batched maps (run_rows), or series by
-series on the scalar map (run_series); both give the same rows."""
+ENGINES = ("scalar", "batch")
+"""How a sweep's gaits are solved: series by series on the scalar map (run_series, the default:
+faster on the maps measured, benchmarks/bench_map.py), or all series at once on batched maps
+(run_rows); both give the same rows."""
 CHUNK_ROWS = 32
 """The batched engine's continuation tasks: at most this many series each."""
 CHUNK_POINTS = 256
@@ -390,7 +391,7 @@ def default_jobs() -> int:
 
 
 def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
-              scheduler: str | None = None, engine: str = "batch") -> list[SweepRow]:
+              scheduler: str | None = None, engine: str = "scalar") -> list[SweepRow]:
     """Every series of ``spec``, in ``jobs`` worker processes (1 = in this process) or as tasks on
     the Dask cluster at ``scheduler``. With ``engine`` 'batch' the tasks are chunks of points' fresh
     searches, then chunks of series solved together (:func:`run_rows`), with 'scalar' one series

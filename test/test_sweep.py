@@ -217,15 +217,15 @@ def test_batched_engine_equals_the_scalar_engine_on_fig13():
 
 
 def test_batched_engine_chunks_do_not_depend_on_jobs(monkeypatch):
-    import compass_walker.sweep as sweep
+    from compass_walker import sweep
     monkeypatch.setattr(sweep, "CHUNK_ROWS", 2)
     monkeypatch.setattr(sweep, "CHUNK_POINTS", 4)
     spec = Sweep("R", (0.3, 0.5), "phi", (0.01, 0.02, 0.03))
     assert [len(c) for c in sweep._chunks(spec.series_values, sweep.CHUNK_ROWS)] == [2, 1]
     assert [len(c) for c in sweep._chunks(range(6), sweep.CHUNK_POINTS)] == [3, 3]
-    serial, parallel = run_sweep(spec, jobs=1), run_sweep(spec, jobs=2)
+    serial, parallel = run_sweep(spec, jobs=1, engine="batch"), run_sweep(spec, jobs=2, engine="batch")
     assert any(not r.ok for r in serial)
     for a, b in zip(serial, parallel):  # NaN where there is no gait: compare as text
         assert repr(a.as_dict()) == repr(b.as_dict())
-    with pytest.raises(ValueError, match="engine must be one of batch, scalar"):
+    with pytest.raises(ValueError, match="engine must be one of scalar, batch"):
         run_sweep(spec, engine="gpu")

@@ -14,17 +14,17 @@ from .outputs import add_output_options
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("stability-map", help="existence, stability and speed of gaits over a 2-D parameter grid",
                        description="The period-1 gait at every point of --x x --y, by continuation along x "
-                                   "(the sweep's), rows (y values) solved together and in parallel. Values: 'START:STOP:NUM' "
+                                   "(the sweep's), one row per y value in parallel. Values: 'START:STOP:NUM' "
                                    "or a comma-separated list. Writes OUT.png, OUT.npz and OUT.csv.")
     add_walker_options(p)
     p.add_argument("--x", required=True, choices=SWEEPABLE, help="parameter along the rows (continuation)")
     p.add_argument("--x-values", required=True, help="its values, e.g. 0.1:1:19")
     p.add_argument("--y", required=True, choices=SWEEPABLE, help="parameter across the rows")
     p.add_argument("--y-values", required=True, help="its values, e.g. 0.005:0.03:6")
-    add_output_options(p, "local worker processes, a chunk of rows each (default: all cores)")
-    p.add_argument("--engine", choices=ENGINES, default="batch",
-                   help="batch: the rows of a chunk solved together on batched maps (default); scalar: row by row "
-                        "on the scalar map (the same map)")
+    add_output_options(p, "local worker processes, one row (or batch chunk) each (default: all cores)")
+    p.add_argument("--engine", choices=ENGINES, default="scalar",
+                   help="scalar: row by row on the scalar map (default, faster on the sizes measured); batch: the "
+                        "rows of a chunk solved together on batched maps (the same map)")
     p.set_defaults(run=run)
 
 

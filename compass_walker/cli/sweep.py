@@ -24,10 +24,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--series-values", help="values of --series, e.g. 0.01,0.02,0.03")
     p.add_argument("--hold", choices=HOLDS, default="M",
                    help="for gamma: hold the total mass M = mH + 2m (default) or the leg mass m")
-    p.add_argument("--jobs", type=int, help="worker processes, a chunk of series each (default: all cores)")
-    p.add_argument("--engine", choices=ENGINES, default="batch",
-                   help="batch: the series of a chunk solved together on batched maps (default); scalar: series "
-                        "by series on the scalar map (the same rows)")
+    p.add_argument("--jobs", type=int, help="worker processes, one series (or batch chunk) each (default: all cores)")
+    p.add_argument("--engine", choices=ENGINES, default="scalar",
+                   help="scalar: series by series on the scalar map (default, faster on the sizes measured); batch: "
+                        "the series of a chunk solved together on batched maps (the same rows)")
     p.add_argument("--scheduler", metavar="ADDRESS", help=SCHEDULER_HELP)
     p.add_argument("--csv", type=Path, help="write the rows to this CSV file")
     p.add_argument("--json", type=Path, help="write the sweep, its rows and the summary to this JSON file")
