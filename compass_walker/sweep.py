@@ -4,8 +4,10 @@ A :class:`Sweep` varies ``param`` over ``values`` for each of ``series_values`` 
 Each series is walked in order with continuation (Newton from the previous point's fixed point,
 no settling, so unstable gaits are followed too), then every gait region is extended backwards
 toward smaller values the same way. Where no gait is found the row has status ``'no_gait'`` and
-the reason (the failure kind and message), so the existence boundaries are data. Series run in
-parallel processes, one series per worker (continuation is sequential within a series).
+the reason (the failure kind and message), so the existence boundaries are data. Continuation is
+sequential within a series; the scalar engine (the default, :func:`run_series`) solves one series
+at a time, the batched engine (:func:`run_rows`) a chunk of series together, value by value, on
+batched Poincare maps (batch_newton); series or chunks run in parallel processes.
 
 Swept quantities: ``R`` (foot radius), ``a`` (with ``a + b = l`` held fixed), ``gamma = mH / m``
 (with the total mass ``M = mH + 2 m`` held fixed by default, ``hold='m'`` holds the leg mass),
@@ -15,6 +17,7 @@ ellipse:RX,RZ; the other axis from the base ``foot``, or both R for a circle).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import itertools
 import math
 import multiprocessing
 import os
@@ -27,9 +30,10 @@ from typing import Any, TextIO
 import numpy as np
 
 from . import schema
+from .batch_newton import Problem, solve
 from .controllers import Controller, make_controller
 from .feet import CircleFoot, EllipseFoot, Foot, parse_foot
-from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle
+from .limit_cycle import LimitCycle, NoGaitFound, continue_gait, find_limit_cycle, path_broke
 from .models import CompassModel, make_model
 from .params import WalkerParams
 from .pools import process_pool
@@ -254,6 +258,79 @@ def run_series(spec: Sweep, series_value: float, tick: Callable[[], None] | None
     return rows
 
 
+def _continuation(spec: Sweep, series_value: float, value: float, x0: np.ndarray) -> Problem:
+    """:func:`_continue`'s one Newton solve as a batched problem (no settling, from ``x0``)."""
+    return Problem(*spec.build(series_value, value), (tuple(x0),), 0)
+
+
+def _broke(spec: Sweep, value: float, exc: NoGaitFound) -> NoGaitFound:
+    """:func:`_continue`'s error for a failed solve at ``value``."""
+    return path_broke(1.0, f"{spec.param} = {value:g}", 0, exc)
+
+
+Answer = LimitCycle | NoGaitFound
+
+
+def fresh_searches(spec: Sweep, points: Sequence[tuple[float, float]]) -> list[Answer]:
+    """The fresh search (find_limit_cycle without continuation) at each (series value, value), in one
+    batch (batch_newton.solve)."""
+    return solve([Problem(*spec.build(s, v)) for s, v in points])
+
+
+def run_rows(spec: Sweep, series_values: Sequence[float], fresh: Sequence[Sequence[Answer]] | None = None,
+             tick: Callable[[], None] | None = None) -> list[list[SweepRow]]:
+    """:func:`run_series` of every series at once (the batched engine), solved by batch_newton.solve
+    (the scalar Newton's iterations on batched maps): the fresh search of every point
+    (``fresh[r][i]`` for series r and value i, else :func:`fresh_searches` here; a pure function of
+    the point, used where the series' order asks for one, the others are the price of a wide batch),
+    then value by value the continuations of all series together, then the backward extensions of
+    the gait regions. Rows equal run_series's to the integrator tolerance."""
+    values, K = spec.values, len(series_values)
+    rows: list[list[SweepRow | None]] = [[None] * len(values) for _ in range(K)]
+    fixed: list[list[np.ndarray | None]] = [[None] * len(values) for _ in range(K)]
+    if fresh is None:
+        found = iter(fresh_searches(spec, [(s, v) for s in series_values for v in values]))
+        fresh = [[next(found) for _ in values] for _ in series_values]
+    pre = {(r, i): fresh[r][i] for r in range(K) for i in range(len(values))}
+    for i, v in enumerate(values):
+        cont = [r for r in range(K) if i and fixed[r][i - 1] is not None]
+        todo = [r for r in range(K) if r not in cont]
+        reasons: dict[int, list[str]] = {r: [] for r in range(K)}
+        kinds: dict[int, list[str]] = {r: [] for r in range(K)}
+        answers = solve([_continuation(spec, series_values[r], v, fixed[r][i - 1]) for r in cont])
+        for r, lc in zip(cont, answers):
+            if isinstance(lc, NoGaitFound):
+                exc = _broke(spec, v, lc)
+                reasons[r].append(f"continuation from {spec.param} = {values[i - 1]:g}: {exc.reason}")
+                kinds[r].append(_failure_kind(exc))
+                todo.append(r)
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], v, lc), lc.fixed_point
+        for r in sorted(todo):
+            lc = pre[r, i]
+            if isinstance(lc, NoGaitFound):
+                reasons[r].append(f"fresh search: {lc.reason}")
+                kinds[r].append(_failure_kind(lc))
+                rows[r][i] = _row(spec, series_values[r], v, None, "; ".join(reasons[r]), kinds[r][0])
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], v, lc), lc.fixed_point
+        for _ in range(K):
+            if tick is not None:
+                tick()
+    for i in range(len(values) - 2, -1, -1):  # extend each gait region backwards by continuation
+        back = [r for r in range(K) if fixed[r][i] is None and fixed[r][i + 1] is not None]
+        answers = solve([_continuation(spec, series_values[r], values[i], fixed[r][i + 1]) for r in back])
+        for r, lc in zip(back, answers):
+            row = rows[r][i]
+            if isinstance(lc, NoGaitFound):
+                exc = _broke(spec, values[i], lc)
+                rows[r][i] = replace(row, failure_kind=_failure_kind(exc), reason=(
+                    f"continuation from {spec.param} = {values[i + 1]:g}: {exc.reason}; {row.reason}"))
+            else:
+                rows[r][i], fixed[r][i] = _row(spec, series_values[r], values[i], lc), lc.fixed_point
+    return rows  # type: ignore[return-value]
+
+
 class Progress:
     """A plain-text progress bar on a stream (stderr): redrawn in place on a terminal, else every 10 %."""
 
@@ -287,6 +364,24 @@ def _series_task(spec: Sweep, series_value: float) -> list[SweepRow]:
     return run_series(spec, series_value, tick=lambda: _TICKS.put(1))
 
 
+def _rows_chunk(spec: Sweep, series_values: Sequence[float], fresh: Sequence[Sequence[Answer]]) -> list[SweepRow]:
+    return [r for rows in run_rows(spec, series_values, fresh) for r in rows]
+
+
+ENGINES = ("scalar", "batch")
+"""How a sweep's gaits are solved: series by series on the scalar map (run_series, the default:
+faster on the maps measured, benchmarks/bench_map.py), or all series at once on batched maps
+(run_rows); both give the same rows."""
+CHUNK_ROWS = 32
+"""The batched engine's continuation tasks: at most this many series each."""
+CHUNK_POINTS = 256
+"""The batched engine's fresh-search tasks: at most this many points each. Both kinds of chunks
+(as few, as equal as their limit allows) depend on the sweep only, never on ``jobs`` or a cluster,
+so every way of running gives the same rows (a batch's lanes are computed alike whatever else is in
+it, but how many lanes a batch has decides whether a round goes through the batched or the scalar
+map)."""
+
+
 def default_jobs() -> int:
     """The number of cores this process may use."""
     try:
@@ -296,34 +391,66 @@ def default_jobs() -> int:
 
 
 def run_sweep(spec: Sweep, jobs: int | None = None, progress: Progress | None = None,
-              scheduler: str | None = None) -> list[SweepRow]:
-    """Every series of ``spec``, ``jobs`` series at a time in worker processes (1 = in this process),
-    or one task per series on the Dask cluster at ``scheduler``.
+              scheduler: str | None = None, engine: str = "scalar") -> list[SweepRow]:
+    """Every series of ``spec``, in ``jobs`` worker processes (1 = in this process) or as tasks on
+    the Dask cluster at ``scheduler``. With ``engine`` 'batch' the tasks are chunks of points' fresh
+    searches, then chunks of series solved together (:func:`run_rows`), with 'scalar' one series
+    each (:func:`run_series`).
 
     Rows come back in series order, each series in value order.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    series = spec.series_values
+    jobs = default_jobs() if jobs is None else jobs
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
+    if engine == "batch":
+        return _batch_sweep(spec, jobs, progress, scheduler)
     if scheduler is not None:
         from .distributed import run_tasks
         n = len(spec.values)
         done = (lambda _i: progress.advance(n)) if progress is not None else None
-        return [r for rows in run_tasks(run_series, [(spec, s) for s in spec.series_values], scheduler=scheduler,
-                                        done=done) for r in rows]
-    jobs = min(default_jobs() if jobs is None else jobs, len(spec.series_values))
-    if jobs < 1:
-        raise ValueError(f"jobs must be >= 1 (got {jobs!r})")
+        return [r for rows in run_tasks(run_series, [(spec, s) for s in series], scheduler=scheduler, done=done)
+                for r in rows]
+    jobs = min(jobs, len(series))
     tick = progress.advance if progress is not None else None
     if jobs == 1:
-        return [r for s in spec.series_values for r in run_series(spec, s, tick)]
+        return [r for s in series for r in run_series(spec, s, tick)]
     ctx = multiprocessing.get_context()
     ticks = ctx.Queue()
     with process_pool(jobs, ctx, _init_worker, (ticks,)) as pool:
-        futures = [pool.submit(_series_task, spec, s) for s in spec.series_values]
+        futures = [pool.submit(_series_task, spec, s) for s in series]
         pending = set(futures)
         while pending:
             _, pending = cf.wait(pending, timeout=0.1)
             _drain(ticks, tick)
         _drain(ticks, tick)
         return [r for f in futures for r in f.result()]
+
+
+def _batch_sweep(spec: Sweep, jobs: int, progress: Progress | None, scheduler: str | None) -> list[SweepRow]:
+    """The batched engine: the fresh searches of all points in chunks of CHUNK_POINTS, then the
+    series in chunks of CHUNK_ROWS (run_rows), each stage's chunks as parallel tasks."""
+    from .distributed import run_tasks
+    series, n = spec.series_values, len(spec.values)
+    points = [(s, v) for s in series for v in spec.values]
+    parts = _chunks(points, CHUNK_POINTS)
+    found = [a for part in run_tasks(fresh_searches, [(spec, p) for p in parts], scheduler=scheduler,
+                                     jobs=min(jobs, len(parts))) for a in part]
+    chunks, tasks, start = _chunks(series, CHUNK_ROWS), [], 0
+    for c in chunks:
+        tasks.append((spec, tuple(c), [found[(start + r) * n:(start + r + 1) * n] for r in range(len(c))]))
+        start += len(c)
+    done = (lambda i: progress.advance(len(chunks[i]) * n)) if progress is not None else None
+    return [r for rows in run_tasks(_rows_chunk, tasks, scheduler=scheduler, jobs=min(jobs, len(chunks)), done=done)
+            for r in rows]
+
+
+def _chunks(values: Sequence, most: int) -> list[Sequence]:
+    """``values`` in the fewest contiguous chunks of at most ``most``, of nearly equal size."""
+    bounds = np.linspace(0, len(values), math.ceil(len(values) / most) + 1).round().astype(int)
+    return [values[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 
 def _drain(ticks: Any, tick: Callable[[], None] | None) -> None:
