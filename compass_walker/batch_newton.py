@@ -33,13 +33,13 @@ from .limit_cycle import (
     NoGaitFound,
     PoincareMap,
     _out_of_range,
-    _real_step,
     _solve,
     _to_section,
     _to_state,
     broyden,
     fd_jacobian,
     fd_steps,
+    gait_step,
     newton_converged,
     newton_step,
     not_converged,
@@ -165,12 +165,7 @@ class _Attempt:
     def finish(self, model: CompassModel) -> None:
         """The converged attempt's step (with the actuator works) and the real-step check (scalar)."""
         try:
-            step = self.P.step(_to_state(self.z))
-            if isinstance(step, GaitFailure):  # the quadrature's extra evaluations found a singularity
-                raise NoGaitFound(f"the walker fails within the step from {_to_state(self.z)}: {step}", step)
-            why = _real_step(model, step)
-            if why:
-                raise NoGaitFound(why, kind="no_real_step")
+            step = gait_step(self.P, model, self.z)
         except NoGaitFound as exc:
             self.error, self.phase = exc, "failed"
             return

@@ -238,6 +238,17 @@ def _real_step(model: CompassModel, step: StepRecord) -> str:
     return ""
 
 
+def gait_step(P: PoincareMap, model: CompassModel, z: np.ndarray) -> StepRecord:
+    """The step from the fixed point ``z`` with the actuator works, if it is a real step; else NoGaitFound."""
+    step = P.step(_to_state(z))
+    if isinstance(step, GaitFailure):  # the quadrature's extra evaluations found a singularity
+        raise NoGaitFound(f"the walker fails within the step from {_to_state(z)}: {step}", step)
+    why = _real_step(model, step)
+    if why:
+        raise NoGaitFound(why, kind="no_real_step")
+    return step
+
+
 def _solve(model: CompassModel, controller: Controller, guesses: Sequence[Sequence[float]], settle_steps: int,
            tol: float, max_iter: int, tolerances: Tolerances) -> LimitCycle:
     """Newton from each guess in turn (after ``settle_steps`` steps); the first real gait."""
@@ -250,12 +261,7 @@ def _solve(model: CompassModel, controller: Controller, guesses: Sequence[Sequen
             if abs(z[0]) >= _MAX_THETA1:
                 raise NoGaitFound(_out_of_range(z))
             z, res, it = _newton(P, _settle(P, z, settle_steps), tol, max_iter)
-            step = P.step(_to_state(z))
-            if isinstance(step, GaitFailure):  # the quadrature's extra evaluations found a singularity
-                raise NoGaitFound(f"the walker fails within the step from {_to_state(z)}: {step}", step)
-            why = _real_step(model, step)
-            if why:
-                raise NoGaitFound(why, kind="no_real_step")
+            step = gait_step(P, model, z)
         except NoGaitFound as exc:
             errors.append(exc)
             continue

@@ -70,10 +70,13 @@ def test_impact_table_equals_heel_strike():
         np.testing.assert_allclose(table(x), ref, rtol=0, atol=1e-12)
 
 
-def _compare(model, law, x0, steps):
-    res = walk(model, law, x0, steps)
+def _compare(models, laws, x0, steps):
+    """walk against simulate of each lane; ``models`` and ``laws`` one for all lanes or one per lane."""
+    res = walk(models, laws, x0, steps)
     kinds = set()
     for i, x in enumerate(x0):
+        model = models[i] if isinstance(models, (list, tuple)) else models
+        law = laws[i] if isinstance(laws, (list, tuple)) else laws
         ref = cw.simulate(model, law, x, steps, record=False)
         kind = ref.failure.kind.value if ref.failure else ""
         kinds.add(kind)
@@ -170,24 +173,6 @@ def test_bad_input_is_named(x0, steps, match):
         walk(model, cw.make_controller("uvpdw", model), x0, steps)
 
 
-def _compare_mixed(models, laws, x0, steps):
-    """walk with lane i's own model and law against simulate of each lane."""
-    res = walk(models, laws, x0, steps)
-    kinds = set()
-    for i, (model, law, x) in enumerate(zip(models, laws, x0)):
-        ref = cw.simulate(model, law, x, steps, record=False)
-        kind = ref.failure.kind.value if ref.failure else ""
-        kinds.add(kind)
-        assert res.failure[i] == kind, f"lane {i}: {res.failure[i]!r} vs scalar {ref.failure}"
-        assert res.steps_walked[i] == len(ref.steps)
-        if ref.steps:
-            np.testing.assert_allclose(res.x_plus[:len(ref.steps), i], [s.x_plus for s in ref.steps], rtol=0,
-                                       atol=1e-9)
-            np.testing.assert_allclose(res.period[:len(ref.steps), i], [s.period for s in ref.steps], rtol=0,
-                                       atol=1e-9)
-    return kinds
-
-
 def test_lanes_with_their_own_radius_and_phi_equal_the_scalar_path():
     """A stability map's column: R and phi differ per lane, each lane walks its own gait's neighbourhood."""
     models, laws, starts = [], [], []
@@ -199,7 +184,7 @@ def test_lanes_with_their_own_radius_and_phi_equal_the_scalar_path():
         laws += [law] * 3
         starts.append(x)
     x0 = np.concatenate(starts)
-    assert "" in _compare_mixed(models, laws, x0, 4)
+    assert "" in _compare(models, laws, x0, 4)
     # the same lanes in another order: nothing depends on the neighbours
     order = np.random.default_rng(2).permutation(len(models))
     again = walk([models[i] for i in order], [laws[i] for i in order], x0[order], 4)
@@ -233,7 +218,7 @@ def test_lanes_of_several_model_classes_feet_laws_and_slopes():
         add(model, cw.make_controller("passive"), 2, 0.01)
     lin = cw.make_model("linearized", cw.WalkerParams(R=0.5))
     add(lin, cw.make_controller("uvpdw", lin, phi=0.02), 2, 0.01)
-    assert "" in _compare_mixed(models, laws, np.concatenate(x0), 3)
+    assert "" in _compare(models, laws, np.concatenate(x0), 3)
 
 
 def test_per_lane_models_must_match_the_lanes():
