@@ -3,14 +3,16 @@
 Run: ``python benchmarks/bench_bag.py [--steps 10] [--rounds 3]``. The Fig. 8 preset
 (``config/uvpdw.yaml``: UVPDW, R = 0.5, phi = 0.01, 1 kHz control) walks ``--steps`` steps with
 ``run_lockstep`` (no bag), then into an mcap and an sqlite3 bag (``record_lockstep``, what
-``compass-walker simulate --bag`` runs, bag opened and closed included), the three modes
-interleaved in ``--rounds`` rounds, measured in one run. Printed per mode: simulated time / wall
-time (the real-time factor; median over the rounds), the same with this process's CPU time
-(what the machine's load changes least), and both relative to no bag.
+``compass-walker simulate --bag`` runs, bag opened and closed included), written by the bag
+writer process (the default) and in process (``inline``); the five modes interleaved in
+``--rounds`` rounds, measured in one run. Printed per mode: simulated time / wall time (the
+real-time factor; median over the rounds), the CPU time of this process and of the writer
+process, and the wall and this process's CPU relative to no bag.
 """
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import sys
 import tempfile
@@ -23,17 +25,25 @@ from compass_walker.components.simulator import initial_state
 from compass_walker.config import WalkerConfig, load_config
 
 PRESET = Path(__file__).resolve().parents[1] / "config" / "uvpdw.yaml"
-MODES = ("no bag", "mcap", "sqlite3")
+MODES = ("no bag", "mcap", "sqlite3", "mcap inline", "sqlite3 inline")
 
 
-def _run(config: WalkerConfig, mode: str, steps: int, workdir: Path, round_: int) -> tuple[float, float, float]:
-    """(simulated time, wall time, CPU time) of one run in ``mode``."""
-    t0, c0 = time.perf_counter(), time.process_time()
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _run(config: WalkerConfig, mode: str, steps: int, workdir: Path, round_: int
+         ) -> tuple[float, float, float, float]:
+    """(simulated time, wall time, CPU time, the writer process's CPU time) of one run in ``mode``."""
+    t0, c0, w0 = time.perf_counter(), time.process_time(), _children_cpu()
     if mode == "no bag":
         metrics, _ = run_lockstep(config, steps)
     else:
-        metrics, _ = record_lockstep(workdir / f"{mode}_{round_}", config, steps, storage=mode)
-    return metrics[-1].t, time.perf_counter() - t0, time.process_time() - c0
+        storage, _, inline = mode.partition(" ")
+        metrics, _ = record_lockstep(workdir / f"{storage}_{inline}_{round_}", config, steps, storage=storage,
+                                     writer_process=False if inline else None)
+    return metrics[-1].t, time.perf_counter() - t0, time.process_time() - c0, _children_cpu() - w0
 
 
 def main() -> int:
@@ -45,20 +55,23 @@ def main() -> int:
     config = config.with_changes(initial_state=initial_state(config))  # no run pays for the gait search
     walls: dict[str, list[float]] = {mode: [] for mode in MODES}
     cpus: dict[str, list[float]] = {mode: [] for mode in MODES}
+    writers: dict[str, list[float]] = {mode: [] for mode in MODES}
     simulated = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for round_ in range(args.rounds):
             for mode in MODES:
-                simulated, wall, cpu = _run(config, mode, args.steps, Path(tmp), round_)
+                simulated, wall, cpu, writer = _run(config, mode, args.steps, Path(tmp), round_)
                 walls[mode].append(wall)
                 cpus[mode].append(cpu)
+                writers[mode].append(writer)
     print(f"{PRESET.name}, {args.steps} steps = {simulated:.3f} s simulated at 1 kHz control, "
           f"median of {args.rounds} interleaved rounds (Python {sys.version.split()[0]})")
     base, cpu_base = statistics.median(walls["no bag"]), statistics.median(cpus["no bag"])
     for mode in MODES:
         wall, cpu = statistics.median(walls[mode]), statistics.median(cpus[mode])
-        print(f"  {mode:8s} wall {wall:6.3f} s  real-time factor {simulated / wall:5.2f}  (/ no bag {wall / base:4.2f})"
-              f"   CPU {cpu:6.3f} s  simulated / CPU {simulated / cpu:5.2f}  (/ no bag {cpu / cpu_base:4.2f})")
+        writer = statistics.median(writers[mode])
+        print(f"  {mode:14s} wall {wall:6.3f} s  real-time factor {simulated / wall:5.2f}  (/ no bag {wall / base:4.2f})"
+              f"   CPU {cpu:6.3f} s (/ no bag {cpu / cpu_base:4.2f}) + writer process {writer:5.3f} s")
     return 0
 
 

@@ -17,8 +17,6 @@ back into ``t`` with :func:`seconds` (``seconds(sec * 10**9 + nanosec)``).
 """
 from __future__ import annotations
 
-import functools
-import operator
 from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any
@@ -40,6 +38,7 @@ from .components.messages import (
 from .config import WalkerConfig, config_from_mapping
 from .gait import METRIC_FIELDS, StepRecord
 from .urdf import BASE_FRAME, FIXED_FRAME
+from .virtual_gravity import VirtualGravitySample
 
 NS_PER_S = 1_000_000_000
 
@@ -185,36 +184,56 @@ def _header(t: float, frame_id: str) -> Fields:
     return {"stamp": time_fields(t), "frame_id": frame_id}
 
 
-def _stamped(t: float, body: Any, frame_id: str) -> Fields:
-    """``header`` (stamp ``t``, ``frame_id``) plus the fields of the dataclass ``body`` except ``t``."""
-    names, values = _body_fields(type(body))
-    out: Fields = {"header": _header(t, frame_id)}
-    for name, value in zip(names, values(body)):
-        out[name] = value if type(value) in _PLAIN_TYPES else _plain(value)
-    return out
-
-
-_PLAIN_TYPES = frozenset((float, int, str))
-
-
-@functools.cache
-def _body_fields(cls: type) -> tuple[tuple[str, ...], Callable[[Any], tuple]]:
-    """Names of the message fields of the dataclass ``cls`` (all but the time ``t``) and their getter."""
-    names = tuple(f.name for f in fields(cls) if f.name != "t")
-    getter = operator.attrgetter(*names)
-    return names, getter if len(names) > 1 else lambda body: (getter(body),)
-
-
-def _torque_command(t: float, u: list[float], frame_id: str) -> Fields:
+def _torque_command(msg: Command | AppliedTorque, world: str, joints: str) -> Fields:
     """``TorqueCommand`` fields: stamp ``t``, ``torque`` u."""
-    return {"header": _header(t, frame_id), "torque": u}
+    return {"header": _header(msg.t, joints), "torque": _plain(msg.u)}
 
 
-_TOPIC_OF: dict[type, Topic] = {
-    WalkerState: WALKER_STATE,
-    JointStates: JOINT_STATES,
-    HeelStrike: HEEL_STRIKE,
-    GaitFailureEvent: GAIT_FAILURE,
+def _effort_command(msg: JointEffortCommand) -> Fields:
+    effort = _plain(msg.effort)
+    layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(effort), "stride": len(effort)}], "data_offset": 0}
+    return {"layout": layout, "data": effort}
+
+
+def _step_metrics(msg: StepRecord, world: str) -> Fields:
+    """The metrics of ``GaitMetrics.msg`` only."""
+    return {"header": _header(msg.t, world), "step_index": msg.step_index,
+            **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}}
+
+
+def _stamped_converter(cls: type, topic: Topic, frame: str, body: tuple[str, type] | None = None,
+                       clock: bool = False) -> Callable[[Any, str, str], list[tuple[str, Fields]]]:
+    """The converter of a message mirrored by the dataclass ``cls`` (or by its attribute
+    ``body = (name, dataclass)``):
+    ``header`` (stamp ``t``, the frame ``frame``, 'world' or 'joints'), then every field of the
+    dataclass but ``t``, each made plain (:func:`_plain`); with ``clock``, ``/clock`` first.
+    Generated as straight-line code once per class (the per-message path of the nodes and bags)."""
+    names = [f.name for f in fields(body[1] if body else cls) if f.name != "t"]
+    getter = f"msg.{body[0]}." if body else "msg."
+    body_fields = "".join(f", {name!r}: plain({getter}{name})" for name in names)
+    stamp = '{"sec": sec, "nanosec": nanosec}'
+    out = [f"(TOPIC, {{'header': {{'stamp': {stamp}, 'frame_id': {frame}}}{body_fields}}})"]
+    if clock:
+        out.insert(0, f"(CLOCK, {{'clock': {stamp}}})")
+    code = "\n".join([
+        "def convert(msg, world, joints):",
+        "    sec, nanosec = divmod(round(msg.t * 1e9), NS)",
+        f"    return [{', '.join(out)}]"])
+    env = {"TOPIC": topic.name, "CLOCK": CLOCK.name, "NS": NS_PER_S, "plain": _plain}
+    exec(compile(code, f"<to_fields {cls.__name__}>", "exec"), env)  # noqa: S102 - generated from dataclass fields
+    return env["convert"]
+
+
+_CONVERTERS: dict[type, Callable[[Any, str, str], list[tuple[str, Fields]]]] = {
+    WalkerState: _stamped_converter(WalkerState, WALKER_STATE, "world", clock=True),
+    Command: lambda msg, world, joints: [(CONTROLLER_TORQUE.name, _torque_command(msg, world, joints))],
+    JointEffortCommand: lambda msg, world, joints: [(CONTROLLER_COMMANDS.name, _effort_command(msg))],
+    AppliedTorque: lambda msg, world, joints: [(APPLIED_TORQUE.name, _torque_command(msg, world, joints))],
+    StampedVirtualGravity: _stamped_converter(StampedVirtualGravity, VIRTUAL_GRAVITY, "world", body=("sample", VirtualGravitySample)),
+    StepRecord: lambda msg, world, joints: [(GAIT_METRICS.name, _step_metrics(msg, world))],
+    JointStates: _stamped_converter(JointStates, JOINT_STATES, "joints"),
+    HeelStrike: _stamped_converter(HeelStrike, HEEL_STRIKE, "world"),
+    GaitFailureEvent: _stamped_converter(GaitFailureEvent, GAIT_FAILURE, "world"),
 }
 
 
@@ -229,30 +248,18 @@ def to_fields(msg: Any, frame_prefix: str = "") -> list[tuple[str, Fields]]:
     yields ``/controller/torque`` (``TorqueCommand``, stamped ``t``); a :class:`JointEffortCommand`
     yields ``/controller/commands`` (``Float64MultiArray`` of the joint efforts, ``layout.dim[0]``
     labelled :data:`COMMANDS_LABEL`); an :class:`AppliedTorque` yields ``/walker/applied_torque``
-    (``TorqueCommand``).
+    (``TorqueCommand``); a :class:`StepRecord` yields the metrics of ``GaitMetrics.msg``.
     """
-    world, joints = frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME
-    if isinstance(msg, Command):
-        return [(CONTROLLER_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
-    if isinstance(msg, JointEffortCommand):
-        effort = _plain(msg.effort)
-        layout = {"dim": [{"label": COMMANDS_LABEL, "size": len(effort), "stride": len(effort)}], "data_offset": 0}
-        return [(CONTROLLER_COMMANDS.name, {"layout": layout, "data": effort})]
-    if isinstance(msg, AppliedTorque):
-        return [(APPLIED_TORQUE.name, _torque_command(msg.t, _plain(msg.u), joints))]
-    if isinstance(msg, StampedVirtualGravity):
-        return [(VIRTUAL_GRAVITY.name, _stamped(msg.t, msg.sample, world))]
-    if isinstance(msg, StepRecord):  # the metrics of GaitMetrics.msg only
-        metrics = {"header": _header(msg.t, world), "step_index": msg.step_index}
-        return [(GAIT_METRICS.name, {**metrics, **{name: float(getattr(msg, name)) for name in METRIC_FIELDS}})]
-    topic = _TOPIC_OF.get(type(msg))
-    if topic is None:
-        kinds = (*_TOPIC_OF, Command, JointEffortCommand, AppliedTorque, StampedVirtualGravity, StepRecord)
-        raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {', '.join(t.__name__ for t in kinds)}")
-    out = [(topic.name, _stamped(msg.t, msg, joints if topic is JOINT_STATES else world))]
-    if isinstance(msg, WalkerState):
-        out.insert(0, (CLOCK.name, {"clock": time_fields(msg.t)}))
-    return out
+    convert = _CONVERTERS.get(type(msg))
+    if convert is None:
+        kind = next((kind for kind in _CONVERTERS if isinstance(msg, kind)), None)
+        if kind is None:
+            names = ", ".join(kind.__name__ for kind in _CONVERTERS)
+            raise TypeError(f"no topic for a {type(msg).__name__}; expected one of {names}")
+        convert = _CONVERTERS[kind]
+    if frame_prefix:
+        return convert(msg, frame_prefix + FIXED_FRAME, frame_prefix + BASE_FRAME)
+    return convert(msg, FIXED_FRAME, BASE_FRAME)
 
 
 CONFIG_COMMENT = "# compass_walker run configuration (WalkerConfig) in ROS 2 params-file format\n"

@@ -24,17 +24,21 @@ DEADLINE = 300.0  # s: only a bound on a hung test, never a speed assumption
 
 
 def _start(bag: Path, storage: str) -> subprocess.Popen:
+    """``simulate --bag`` for many steps, in a session of its own (its process group: it and the
+    bag writer process it forks)."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
     return subprocess.Popen(
         [sys.executable, "-m", "compass_walker.cli", "simulate", "--config", str(PRESET), "--steps", "100000",
          "--bag", str(bag), "--storage", storage], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env=env)
+        env=env, start_new_session=True)
 
 
 def _wait_for_data(proc: subprocess.Popen, file: Path, size: int) -> None:
-    """Poll until the storage file holds ``size`` bytes flushed by the writer."""
+    """Poll until the storage file holds ``size`` bytes flushed by the writer (sqlite3: committed,
+    no transaction under way: its pages can reach the file before the commit)."""
+    journal = file.with_name(file.name + "-journal")
     start = time.monotonic()
-    while not (file.is_file() and file.stat().st_size >= size):
+    while not (file.is_file() and file.stat().st_size >= size and not journal.exists()):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() - start < DEADLINE, "the recording never reached the file"
         time.sleep(0.05)
@@ -53,7 +57,10 @@ def test_sigterm_and_sigint_close_the_bag_with_every_step(tmp_path: Path, storag
     bag = tmp_path / "run"
     proc = _start(bag, storage)
     _wait_for_data(proc, bag / f"run{SUFFIX[storage]}", 2_500_000)  # > 2 steps
-    proc.send_signal(sig)
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)  # Ctrl-C: the terminal signals the whole process group
+    else:
+        proc.send_signal(sig)  # kill PID
     out, err = proc.communicate(timeout=DEADLINE)
     assert proc.returncode == code, err
     assert "Traceback" not in err
@@ -68,14 +75,15 @@ def test_sigterm_and_sigint_close_the_bag_with_every_step(tmp_path: Path, storag
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
-def test_after_sigkill_analyze_recovers_the_recording(tmp_path: Path, storage: str,
-                                                      capsys: pytest.CaptureFixture) -> None:
+def test_after_sigkill_of_the_whole_run_analyze_recovers_the_recording(tmp_path: Path, storage: str,
+                                                                      capsys: pytest.CaptureFixture) -> None:
+    """SIGKILL of the process group (simulation and bag writer: as a power loss would)."""
     bag = tmp_path / "run"
     file = bag / f"run{SUFFIX[storage]}"
     proc = _start(bag, storage)
     _wait_for_data(proc, file, 600_000)
     on_disk = file.stat().st_size
-    proc.kill()
+    os.killpg(proc.pid, signal.SIGKILL)
     proc.communicate(timeout=DEADLINE)
     assert proc.returncode == -signal.SIGKILL
     assert not (bag / "metadata.yaml").exists()
@@ -88,6 +96,41 @@ def test_after_sigkill_analyze_recovers_the_recording(tmp_path: Path, storage: s
     err = capsys.readouterr().err
     assert f"compass-walker: warning: {bag}: recovered a truncated bag" in err
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_after_sigkill_of_the_simulation_the_writer_closes_the_bag(tmp_path: Path, storage: str) -> None:
+    """The bag writer process outlives a killed simulation: it closes the bag with all it was sent."""
+    bag = tmp_path / "run"
+    file = bag / f"run{SUFFIX[storage]}"
+    proc = _start(bag, storage)
+    _wait_for_data(proc, file, 600_000)
+    on_disk = file.stat().st_size
+    proc.kill()
+    proc.communicate(timeout=DEADLINE)  # the writer holds the pipes until it has closed the bag
+    assert proc.returncode == -signal.SIGKILL
+    data = load(bag)  # a finished bag: metadata.yaml and index written
+    assert data.recovered is None
+    _states_are_consecutive_ticks(data)
+    assert len(data.state) >= 0.25 * on_disk / 1000
+    assert len(data.gait_metrics) >= 1
+
+
+def test_a_killed_bag_writer_stops_the_run_with_the_steps_so_far(tmp_path: Path) -> None:
+    bag = tmp_path / "run"
+    proc = _start(bag, "mcap")
+    _wait_for_data(proc, bag / "run.mcap", 2_500_000)  # > 2 steps
+    children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
+    assert len(children) == 1  # the bag writer process
+    os.kill(int(children[0]), signal.SIGKILL)
+    out, err = proc.communicate(timeout=DEADLINE)
+    assert proc.returncode == 2, err
+    assert f"compass-walker: error: {bag}: the bag writer process ended (killed by SIGKILL)" in err
+    assert "Traceback" not in err
+    printed = [line for line in out.splitlines() if line and not line.startswith(("#", "step"))]
+    assert len(printed) >= 2  # the steps completed are not lost
+    data = load(bag)
+    assert data.recovered and len(data.gait_metrics) >= 1
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])

@@ -34,7 +34,7 @@ _LAZY = {
     "BagSink": "sink",
     "BagWriter": "writer",
     "analyze": "analysis",
-    "record_lockstep": "sink",
+    "record_lockstep": "record",
     "load": "reader",
     "BagData": "data",
     "build_typestore": "typestore",

@@ -12,6 +12,10 @@ class BagError(Exception):
         self.problem = problem
         super().__init__(f"{self.path}: {problem}")
 
+    def __reduce__(self) -> tuple:
+        """Pickled as (path, problem): the bag writer process sends its errors back so."""
+        return type(self), (self.path, self.problem)
+
 
 class BagExistsError(BagError, FileExistsError):
     """The writer's target path exists already; it was left untouched."""

@@ -69,11 +69,8 @@ class BagWriter:
     def __init__(self, path: str | os.PathLike[str], storage: str = "mcap",
                  version: int | None = None, distro: str = "jazzy",
                  flush_interval: float = FLUSH_INTERVAL) -> None:
-        if storage not in STORAGES:
-            raise ValueError(f"storage must be one of {sorted(STORAGES)}, not {storage!r}")
+        check_options(path, storage, version)
         version = DEFAULT_VERSIONS[storage] if version is None else version
-        if version not in (8, 9):
-            raise ValueError(f"version must be 8 or 9, not {version!r}")
         self.path = Path(path)
         self.storage = storage
         self.version = version
@@ -82,7 +79,6 @@ class BagWriter:
             raise ValueError(f"flush_interval must be > 0 s, not {flush_interval!r}")
         self.flush_interval = float(flush_interval)
         self.typestore = build_typestore(distro)
-        self._refuse_existing()
         self._bag: Writer | None = None
         self._appender: Appender | None = None
         self._connections: dict[str, Connection] = {}
@@ -91,15 +87,11 @@ class BagWriter:
         self._pending = False
         self._state = "new"
 
-    def _refuse_existing(self) -> None:
-        if os.path.lexists(self.path):
-            raise BagExistsError(self.path, "exists already; a bag is only written to a new path")
-
     def open(self) -> Self:
         """Create the bag directory and register every topic; returns ``self``."""
         if self._state != "new":
             raise BagWriteError(self.path, f"the writer is {self._state}; it can be opened once")
-        self._refuse_existing()
+        check_options(self.path, self.storage, self.version)
         try:
             bag = Writer(self.path, version=self.version, storage_plugin=STORAGES[self.storage])
             bag.open()
@@ -215,6 +207,17 @@ class BagWriter:
         self._pending = True
         if time.monotonic() >= self._next_flush:
             self.flush()
+
+
+def check_options(path: str | os.PathLike[str], storage: str, version: int | None) -> None:
+    """Refuse what :class:`BagWriter` cannot write: an unknown ``storage`` or ``version``, an existing
+    ``path`` (:class:`BagExistsError`, the path left untouched)."""
+    if storage not in STORAGES:
+        raise ValueError(f"storage must be one of {sorted(STORAGES)}, not {storage!r}")
+    if version not in (None, 8, 9):
+        raise ValueError(f"version must be 8 or 9, not {version!r}")
+    if os.path.lexists(path):
+        raise BagExistsError(Path(path), "exists already; a bag is only written to a new path")
 
 
 def _timestamp(path: Path, t_ns: Any) -> int:

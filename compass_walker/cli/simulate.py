@@ -115,7 +115,7 @@ class Interrupted(Exception):
 
 
 class _StepStarts:
-    """Observer of the lockstep messages (called after each was written): time and post-impact state
+    """Observer of the lockstep messages (called after each was handed to the bag): time and post-impact state
     at the start of each step, the analyzer's metrics; raises :class:`Interrupted` after a signal."""
 
     def __init__(self) -> None:
@@ -164,14 +164,17 @@ def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
     cfg = cfg.with_changes(**changes)
     starts = _StepStarts()
     storage = args.storage or "mcap"
-    interrupted = None
+    interrupted: Interrupted | None = None
+    error: BagError | None = None
     try:
         with _signals_to(starts):
             metrics, failure = record_lockstep(args.bag, cfg, args.steps, storage=storage,
                                                version=args.bag_version, observer=starts)
-    except BagError as err:
-        print(f"compass-walker: error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except BagError as err:  # before the run (an existing path) or during it (the writer failed)
+        if not starts.metrics:
+            print(f"compass-walker: error: {err}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        error, metrics, failure = err, starts.metrics, None
     except Interrupted as stop:
         interrupted, metrics, failure = stop, starts.metrics, None
         if not starts.starts:  # stopped before the first state: nothing to tabulate
@@ -188,6 +191,9 @@ def _run_bag(args: argparse.Namespace, cfg: WalkerConfig) -> int:
         write_csv(args.csv, COLUMNS, rows)
     if failure is not None:
         print_failure(failure)
+    if error is not None:  # the steps completed are printed above; the bag holds what was flushed
+        print(f"compass-walker: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     if interrupted is not None:
         print(f"# interrupted by {interrupted}: bag {args.bag} closed with the {len(rows)} step(s) completed "
               "and every message so far", file=sys.stderr)
