@@ -2,7 +2,8 @@
 
 Run inside the ROS environment (``bash tools/ros_dev_env.sh && . .venv-ros-jazzy/ros_env.sh``):
 
-    python benchmarks/bench_ros_loop.py [--steps 10] [--periods 0.001 0.004] [--repeat 3] [--profile] [--free-running]
+    python benchmarks/bench_ros_loop.py [--steps 10] [--periods 0.001 0.004] [--repeat 3] [--profile]
+        [--free-running] [--free-periods 0.001 0.002]
 
 The Fig. 8 preset (``config/uvpdw.yaml``) walks ``--steps`` steps in lockstep, as fast as possible,
 once per (executor, control period, layout): the three nodes in their own processes, and the
@@ -11,8 +12,8 @@ Each figure is the simulator's own ``loop:`` line (compass_walker.components.loo
 real-time factor (simulated / wall time from the heel strike of step 2 to the last one) and the
 state -> torque latency at the simulator (median and 99th percentile).  ``--profile`` runs each
 node of a three-process 1 ms run under cProfile and prints, per tick, where each process spends
-its time; ``--free-running`` runs both layouts at real_time_factor 1 and prints the
-simulator's summary (how many late commands).
+its time; ``--free-running`` runs both layouts at real_time_factor 1 (per ``--free-periods``,
+default 1 ms) and prints the simulator's summary (how many late commands).
 """
 from __future__ import annotations
 
@@ -156,13 +157,14 @@ def profile_report(workdir: pathlib.Path, steps: int, executor: str, top: int) -
             print(f"    {tottime / ticks * 1e6:8.1f} us  {calls / ticks:6.2f} calls/tick  {where}")
 
 
-def free_running(workdir: pathlib.Path, steps: int, executor: str) -> None:
-    """Both layouts free-running at real_time_factor 1, 1 ms: the simulator's late-command count."""
+def free_running(workdir: pathlib.Path, steps: int, executor: str, period: float) -> None:
+    """Both layouts free-running at real_time_factor 1, control period ``period``: the simulator's
+    late-command count."""
     for layout in LAYOUTS:
-        log, _ = run(workdir / f"free_{executor}_{layout.replace(' ', '_')}", layout, executor, 0.001, steps,
-                     lockstep=False, real_time_factor=1.0, timeout=600.0)
+        log, _ = run(workdir / f"free_{executor}_{period:g}_{layout.replace(' ', '_')}", layout, executor, period,
+                     steps, lockstep=False, real_time_factor=1.0, timeout=600.0)
         match = FINISHED.search(log)
-        print(f"\nFree-running, real_time_factor 1, 1 ms, {layout}, {executor} executor, {steps} steps: "
+        print(f"\nFree-running, real_time_factor 1, {period * 1e3:g} ms, {layout}, {executor} executor, {steps} steps: "
               f"{match[1].strip()[1:-1] if match else 'no summary line'}")
 
 
@@ -174,6 +176,8 @@ def main() -> int:
     parser.add_argument("--profile", action="store_true", help="cProfile each node of a 1 ms run")
     parser.add_argument("--top", type=int, default=12, help="functions shown per profiled node")
     parser.add_argument("--free-running", action="store_true", help="free-running check at real time")
+    parser.add_argument("--free-periods", type=float, nargs="+", default=[0.001],
+                        help="control periods (s) of the free-running check")
     parser.add_argument("--no-table", action="store_true", help="skip the lockstep table")
     parser.add_argument("--repeat", type=int, default=1, help="rounds of the lockstep table (median shown)")
     args = parser.parse_args()
@@ -188,7 +192,8 @@ def main() -> int:
             for executor in args.executors:
                 profile_report(workdir, args.steps, executor, args.top)
         if args.free_running:
-            free_running(workdir, args.steps, args.executors[-1])
+            for period in args.free_periods:
+                free_running(workdir, args.steps, args.executors[-1], period)
         print(f"\n(benchmark wall time {time.monotonic() - started:.0f} s)")
     return 0
 

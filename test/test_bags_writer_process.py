@@ -90,13 +90,29 @@ def test_writer_process_option_is_checked_and_needs_a_single_thread(tmp_path: Pa
     thread.start()
     try:
         assert not forks_safely()
-        with pytest.raises(ValueError, match="writer_process=True needs Linux and a single-threaded process"):
+        with pytest.raises(ValueError, match="writer_process=True needs Linux and a single-threaded process that may have children"):
             record_lockstep(tmp_path / "bag", config, 1, writer_process=True)
         metrics, _ = record_lockstep(tmp_path / "bag", config, 1)  # the default: written in process
     finally:
         release.set()
         thread.join()
     assert len(metrics) == 1 and load(tmp_path / "bag").recovered is None
+
+
+def _record_in_a_worker(path: str, results: multiprocessing.Queue) -> None:
+    metrics, _ = record_lockstep(path, load_config(PRESET), 1)
+    results.put((forks_safely(), len(metrics)))
+
+
+def test_a_daemonic_worker_records_in_process(tmp_path: Path) -> None:
+    """A pool or cluster worker may not have children: the bag is written in the worker itself."""
+    context = multiprocessing.get_context("fork")
+    results = context.Queue()
+    worker = context.Process(target=_record_in_a_worker, args=(str(tmp_path / "bag"), results), daemon=True)
+    worker.start()
+    assert results.get(timeout=300) == (False, 1)
+    worker.join()
+    assert worker.exitcode == 0 and load(tmp_path / "bag").recovered is None
 
 
 def test_bag_errors_pickle_with_their_path_and_problem() -> None:

@@ -119,20 +119,44 @@ class _Generator:
                 code, size = _FORMATS[subdetail[0]], _size(subdetail[0])
                 self.emit(f"if {var}:", indent)
                 self.align(size, indent + 1)
-                self.emit(f"out += pack(f'<{{len({var})}}{code}', *{var})", indent + 1)
+                self.env[f"SEQ_{code}"] = _Sequences(code)
+                self.emit(f"out += SEQ_{code}[len({var})].pack(*{var})", indent + 1)
                 return
             self.emit(f"for {item} in {var}:", indent)
             self.field(subtype, subdetail, item, indent + 1)
             self.flush(indent + 1)
 
     def string(self, expr: str, indent: int) -> None:
-        var = self.name("b")
         self.align(4, indent)
-        self.emit(f"{var} = {expr}.encode()", indent)
-        self.emit(f"out += pack('<I', len({var}) + 1)", indent)
-        self.emit(f"out += {var}", indent)
-        self.emit("out += b'\\x00'", indent)
+        self.emit(f"out += STRINGS[{expr}]", indent)
         self.offset = None
+
+
+class _Sequences(dict):
+    """Length -> the ``Struct`` packing a sequence of that many items of one format code."""
+
+    def __init__(self, code: str) -> None:
+        super().__init__()
+        self.code = code
+
+    def __missing__(self, length: int) -> struct.Struct:
+        packer = self[length] = struct.Struct(f"<{length}{self.code}")
+        return packer
+
+
+class _Strings(dict):
+    """A string -> its CDR bytes (length with the NUL, UTF-8, NUL), kept for the short strings a
+    stream repeats (frame ids, joint names, labels; at most :attr:`LIMIT` of them)."""
+
+    LIMIT = 256
+    SHORT = 64
+
+    def __missing__(self, text: str) -> bytes:
+        data = text.encode()
+        packed = struct.pack("<I", len(data) + 1) + data + b"\x00"
+        if len(text) <= self.SHORT and len(self) < self.LIMIT:
+            self[text] = packed
+        return packed
 
 
 def compile_encoder(store: Typestore, msgtype: str) -> Encoder:
@@ -143,6 +167,6 @@ def compile_encoder(store: Typestore, msgtype: str) -> Encoder:
     gen.flush()
     source = "\n".join(["def encode(fields):", f"    out = bytearray({CDR_LE_HEADER!r})",
                         *gen.lines, "    return bytes(out)"])
-    env = {**gen.env, "ZERO": bytes(8)}
+    env = {**gen.env, "ZERO": bytes(8), "STRINGS": _Strings()}
     exec(compile(source, f"<cdr encoder {msgtype}>", "exec"), env)  # noqa: S102 - generated from fielddefs
     return env["encode"]

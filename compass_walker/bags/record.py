@@ -37,8 +37,8 @@ def record_lockstep(path: str | os.PathLike[str], config: WalkerConfig, steps: i
     if writer_process is not None and not isinstance(writer_process, bool):
         raise ValueError(f"writer_process must be None, True or False, not {writer_process!r}")
     if writer_process and not forks_safely():
-        raise ValueError("writer_process=True needs Linux and a single-threaded process "
-                         "(a multi-threaded process cannot be forked safely); use None or False")
+        raise ValueError("writer_process=True needs Linux and a single-threaded process that may have "
+                         "children (not a daemonic worker); use None or False")
     check_options(path, storage, version)
     run_config = config.with_changes(steps=steps)
     distro = "humble" if storage == "sqlite3" else "jazzy"

@@ -45,10 +45,11 @@ First = Sequence[tuple[str, int, Any]]
 
 
 def forks_safely() -> bool:
-    """True where a writer process can be forked safely: Linux, and this process has one thread
-    (forking a multi-threaded process can deadlock the child; Python >= 3.12 warns of it)."""
+    """True where a writer process can be forked safely: Linux, this process has one thread
+    (forking a multi-threaded process can deadlock the child; Python >= 3.12 warns of it) and it
+    may have children (a daemonic ``multiprocessing`` worker may not)."""
     return (sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-            and threading.active_count() == 1)
+            and threading.active_count() == 1 and not multiprocessing.current_process().daemon)
 
 
 class WriterProcess:
