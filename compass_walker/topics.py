@@ -204,10 +204,10 @@ def _step_metrics(msg: StepRecord, world: str) -> Fields:
 def _stamped_converter(cls: type, topic: Topic, frame: str, body: tuple[str, type] | None = None,
                        clock: bool = False) -> Callable[[Any, str, str], list[tuple[str, Fields]]]:
     """The converter of a message mirrored by the dataclass ``cls`` (or by its attribute
-    ``body = (name, dataclass)``):
-    ``header`` (stamp ``t``, the frame ``frame``, 'world' or 'joints'), then every field of the
-    dataclass but ``t``, each made plain (:func:`_plain`); with ``clock``, ``/clock`` first.
-    Generated as straight-line code once per class (the per-message path of the nodes and bags)."""
+    ``body = (name, dataclass)``): ``header`` (stamp ``t``, the frame ``frame``, 'world' or
+    'joints'), then every field of the dataclass but ``t``, each made plain (:func:`_plain`); with
+    ``clock``, ``/clock`` first. Generated as straight-line code once per class: the per-message
+    path of the nodes and the bags."""
     names = [f.name for f in fields(body[1] if body else cls) if f.name != "t"]
     getter = f"msg.{body[0]}." if body else "msg."
     body_fields = "".join(f", {name!r}: plain({getter}{name})" for name in names)
@@ -217,9 +217,9 @@ def _stamped_converter(cls: type, topic: Topic, frame: str, body: tuple[str, typ
         out.insert(0, f"(CLOCK, {{'clock': {stamp}}})")
     code = "\n".join([
         "def convert(msg, world, joints):",
-        "    sec, nanosec = divmod(round(msg.t * 1e9), NS)",
+        "    sec, nanosec = divmod(stamp_ns(msg.t), NS)",
         f"    return [{', '.join(out)}]"])
-    env = {"TOPIC": topic.name, "CLOCK": CLOCK.name, "NS": NS_PER_S, "plain": _plain}
+    env = {"TOPIC": topic.name, "CLOCK": CLOCK.name, "NS": NS_PER_S, "plain": _plain, "stamp_ns": stamp_ns}
     exec(compile(code, f"<to_fields {cls.__name__}>", "exec"), env)  # noqa: S102 - generated from dataclass fields
     return env["convert"]
 

@@ -1,6 +1,7 @@
 """The standalone lockstep runner recorded into a bag, read back and analysed offline (no ROS)."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -245,6 +246,30 @@ def test_to_fields_gives_plain_values_for_every_component_message(tmp_path: Path
     assert data.failures.reason == ("the hip reached the ground",)
     with pytest.raises(TypeError, match="no topic for a str"):
         to_fields("hello")
+
+
+def test_to_fields_mirrors_every_dataclass_field_as_plain_python() -> None:
+    """The generated converters: each field of the mirrored dataclass (but ``t``), tuples as lists,
+    numpy scalars as Python numbers, the stamp and the prefixed frame in the header."""
+    mirrored = {"/walker/state", "/joint_states", "/walker/heel_strike", "/analyzer/virtual_gravity",
+                "/walker/gait_failure"}
+    state = WalkerState(np.float64(0.25), np.int64(3), np.int32(1), tuple(np.arange(4.0)), (np.float32(0.5), 1.0),
+                        (0.0, -1.0), np.float64(0.1), 2.0)
+    for msg in [*_messages(), state]:
+        for topic, fields in to_fields(msg, "w1/"):
+            if topic not in mirrored:
+                continue
+            body = msg.sample if isinstance(msg, StampedVirtualGravity) else msg
+            expected = {f.name: getattr(body, f.name) for f in dataclasses.fields(body) if f.name != "t"}
+            assert {k: v for k, v in fields.items() if k != "header"} == {
+                k: list(v) if isinstance(v, tuple) else v for k, v in expected.items()}
+            assert fields["header"] == {"stamp": {"sec": stamp_ns(msg.t) // 10**9, "nanosec": stamp_ns(msg.t) % 10**9},
+                                        "frame_id": "w1/base_link" if topic == "/joint_states" else "w1/odom"}
+            json.dumps(fields)
+    (_, clock), (_, fields) = to_fields(state)
+    assert clock == {"clock": {"sec": 0, "nanosec": 250_000_000}}
+    assert [type(fields[k]) for k in ("step_index", "stance_leg", "contact_x")] == [int, int, float]
+    assert {type(v) for v in fields["state"] + fields["com"]} == {float}
 
 
 @pytest.mark.parametrize("preset", sorted((REPO / "config").glob("*.yaml")), ids=lambda p: p.stem)
